@@ -167,6 +167,7 @@ def test_live_bridge_and_replay_hold_the_same_content(flight):
         assert rows(flight["live"], entity, column) == rows(flight["replay"], entity, column), entity
     node = json.loads((flight["run"] / "node-rerun.json").read_text())
     assert node["decode_errors"] == 0
+    assert node["ready_announcements"] >= 1  # the bridge took part in the readiness handshake
     # the bridge is an observer: the flight ran as it does without it (the recorder got every tick)
     summary = json.loads((flight["run"] / "summary.json").read_text())
     assert set(summary["recorded_messages"].values()) == {501}

@@ -176,10 +176,12 @@ def run_graph(cfg: dict, run_dir: Path, seed: int, mode: str = "lockstep", gnc: 
 
     ``extra_nodes`` (name -> argv list, shell string, or a callable ``f(run_dir)``
     returning one; default: those registered with :func:`extra_nodes`) are
-    passive observers, e.g. the Rerun bridge: started first, with the run's
-    environment and a log in ``logs/``; nothing waits for them, their exit
-    does not end the run, and they are stopped last (after the recorder's
-    producers), so they can drain what is still in flight."""
+    observers, e.g. the Rerun bridge: started first, with the run's
+    environment and a log in ``logs/``; each announces its name on
+    /ltv/sync/ready once its readers are matched and the plant starts the flight
+    only then; their exit does not end the run, and they are stopped last (after
+    the recorder has written node-recorder.json), so they can drain until they
+    hold every message the recorder holds."""
     extras = dict(_EXTRA_NODES) if extra_nodes is None else dict(extra_nodes)
     run_dir.mkdir(parents=True, exist_ok=True)
     logs = run_dir / "logs"
@@ -195,6 +197,8 @@ def run_graph(cfg: dict, run_dir: Path, seed: int, mode: str = "lockstep", gnc: 
               "use_sim_time": mode == "lockstep" and os.environ.get("LTV_SIM_TIME", "1") == "1"}
     plant_params = {"gnc_timeout_s": gnc_timeout_s,
                     "startup_timeout_s": gnc_wait_s if gnc != "builtin" or gnc_cmd else 120.0}
+    if extras:  # observers announce themselves on /ltv/sync/ready; the plant waits for them
+        plant_params["observers"] = ",".join(extras)
     plant_params.update(extra_params or {})
     result = GraphResult(run_dir, lease.domain)
     procs: dict[str, subprocess.Popen] = {}
@@ -309,9 +313,9 @@ def _signal(p: subprocess.Popen, sig) -> None:
 
 
 def _stop_all(procs: dict, result: GraphResult, last=()) -> None:
-    """Stop in order: the plant, then the producers (they flush), then the recorder (drains, closes)
-    together with the observers in ``last``."""
-    groups = [["plant"], ["gnc_external", "gnc", "sensors", "rcs"], ["recorder", *last]]
+    """Stop in order: the plant, then the producers (they flush), then the recorder (drains, closes,
+    writes its counts), then the observers in ``last`` (they drain up to the recorder's counts)."""
+    groups = [["plant"], ["gnc_external", "gnc", "sensors", "rcs"], ["recorder"], list(last)]
     for group in groups:
         live = [procs[n] for n in group if n in procs and procs[n].poll() is None]
         for p in live:

@@ -57,9 +57,12 @@ def _node_class():
             self.last_rx = time.monotonic()
             self.busy_s, self.callbacks, self.flushes = 0.0, 0, 0
             self.conv = None
+            self.announcements = 0
+            self.subs = {}
             for topic in contract.DATA_TOPICS:
-                self.create_subscription(message_class(topic.type), topic.name,
-                                         lambda raw, name=topic.name: self.on_raw(name, raw), qos, raw=True)
+                self.subs[topic] = self.create_subscription(
+                    message_class(topic.type), topic.name, lambda raw, name=topic.name: self.on_raw(name, raw), qos,
+                    raw=True)
             self.get_logger().info("rerun bridge: subscribed")
             for name, default in (("scenario", ""), ("run_dir", ""), ("output", ""), ("grpc_url", ""),
                                   ("flush_period_s", 0.25)):
@@ -108,21 +111,69 @@ def _node_class():
                 self.flushes += 1
                 self.busy_s += time.perf_counter() - t0
 
+        def matched(self) -> bool:
+            """Every subscription matched to every writer the graph shows on its topic, and at least
+            one writer on each topic that a run always has (the GNC status is optional)."""
+            for topic, sub in self.subs.items():
+                have = sub.get_publisher_count()
+                if have < self.count_publishers(topic.name) or (topic.key != "status" and have < 1):
+                    return False
+            return True
+
+        def announce_ready(self, executor, stop, timeout_s: float = 120.0) -> None:
+            """Take part in the readiness handshake (docs/interface.md): once matched, announce
+            ``rerun`` on /ltv/sync/ready until the first message arrives.  The plant, told by the
+            orchestrator that a bridge runs, starts the flight only then, so no first message is lost."""
+            from ltv_msgs_py.ros import qos_profile, topic_class
+
+            cls = topic_class("ready")
+            pub = self.create_publisher(cls, contract.TOPIC["ready"].name, qos_profile(contract.QOS_READY))
+            msg = cls()
+            msg.data = self.role
+            deadline = time.monotonic() + timeout_s
+            while not self.matched() and not stop["flag"] and time.monotonic() < deadline:
+                executor.spin_once(timeout_sec=0.01)
+            next_announce = 0.0
+            while self.callbacks == 0 and not stop["flag"] and time.monotonic() < deadline:
+                if time.monotonic() >= next_announce:
+                    pub.publish(msg)
+                    self.announcements += 1
+                    next_announce = time.monotonic() + contract.READY_PERIOD_S
+                executor.spin_once(timeout_sec=0.01)
+
+        def recorded_counts(self) -> dict[str, int] | None:
+            """The recorder's message counts (node-recorder.json, written when it stops: the
+            orchestrator stops observers after the recorder), or None."""
+            path = Path(self.run_dir) / "node-recorder.json" if self.run_dir else None
+            try:
+                return dict(json.loads(path.read_text())["messages"]) if path else None
+            except (OSError, ValueError, KeyError, TypeError):
+                return None
+
+        def behind(self) -> bool:
+            counts = self.recorded_counts()
+            if counts is None:
+                return time.monotonic() - self.last_rx < 0.3
+            have = self.conv.messages if self.conv is not None else {}
+            return any(have.get(name, 0) < n for name, n in counts.items())
+
         def run(self, executor, stop) -> None:
             self.get_logger().info(f"rerun bridge: {self.output or ''} {self.grpc_url or ''}".strip())
             try:
                 os.nice(10)  # this (converting) thread only: the DDS threads keep their priority and ack at once
             except OSError:
                 pass
+            self.announce_ready(executor, stop)
             next_flush = time.monotonic() + self.flush_period_s
             while not stop["flag"]:
                 executor.spin_once(timeout_sec=0.05)
                 if time.monotonic() >= next_flush:
                     self.flush()
                     next_flush = time.monotonic() + self.flush_period_s
-            # drain: what is still in flight when the graph stops (nothing for 0.3 s, at most 5 s)
-            end = time.monotonic() + 5.0
-            while time.monotonic() < end and time.monotonic() - self.last_rx < 0.3:
+            # drain: until the bridge holds every message the recorder recorded (the writers are
+            # reliable and waited for every reader's acknowledgement before they exited), at most 8 s
+            end = time.monotonic() + 8.0
+            while time.monotonic() < end and self.behind():
                 executor.spin_once(timeout_sec=0.05)
 
         def shutdown(self) -> None:
@@ -135,7 +186,7 @@ def _node_class():
                 return
             conv = self.conv
             data = {"node": self.role, "busy_s": self.busy_s, "callbacks": self.callbacks, "output": self.output,
-                    "grpc_url": self.grpc_url, "flushes": self.flushes,
+                    "grpc_url": self.grpc_url, "flushes": self.flushes, "ready_announcements": self.announcements,
                     "messages": dict(conv.messages) if conv else {}, "rows": sum(conv.rows.values()) if conv else 0,
                     "decode_errors": conv.errors if conv else 0}
             path = Path(self.run_dir) / f"node-{self.role}.json"
