@@ -8,7 +8,7 @@ STAMP  := $(VENV)/.stamp
 
 # ROS 2 traffic stays on this machine: loopback discovery, SHM + UDPv4 on 127.0.0.1.
 ROS_LOCAL_ENV := ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST \
-                 FASTRTPS_DEFAULT_PROFILES_FILE=$(CURDIR)/ltv_msgs_py/fastdds_localhost.xml
+                 FASTRTPS_DEFAULT_PROFILES_FILE=$(CURDIR)/src/2_contract/ltv_msgs_py/fastdds_localhost.xml
 
 # `make test` skips the slow campaigns unless LTV_SLOW=1 (environment or command line).
 ifeq ($(LTV_SLOW),1)

@@ -84,7 +84,7 @@ def test_overrides_forms_and_bad_input(tmp_path):
 
 
 def test_fly_accepts_a_scenario_mapping(tmp_path):
-    from ltv.scenario import load
+    from ltv_assembly.scenario import load
 
     cfg = load(CASE1, HOP)
     r = fly(cfg, engine="inprocess", out=tmp_path / "run")
@@ -103,7 +103,7 @@ def test_fly_ros_with_an_external_gnc(tmp_path):
     assert r.landing_error_m < 0.5 and r.touchdown_speed_mps < 2.0
     assert f"recording      {r.recording}" in r.describe()
     # every field of a graph summary passes the pre-flight path check of --assert
-    from ltv.gates import Assertion, unknown_paths
+    from ltv_tools.gates import Assertion, unknown_paths
 
     paths = [p for p in flatten(summary) if p.replace(".", "").replace("_", "").isalnum()]
     assert unknown_paths([Assertion(p, "<=", 0.0, f"{p}<=0") for p in paths]) == []
@@ -133,9 +133,9 @@ def test_campaign_calls_run_campaign(tmp_path, monkeypatch):
         (out / "rows.csv").write_text("run,T\n")
         return dict(MC_SUMMARY)
 
-    fake = types.ModuleType("ltv.montecarlo")
+    fake = types.ModuleType("ltv_tools.montecarlo")
     fake.run_campaign = run_campaign
-    monkeypatch.setitem(sys.modules, "ltv.montecarlo", fake)
+    monkeypatch.setitem(sys.modules, "ltv_tools.montecarlo", fake)
     monkeypatch.setattr(ltv, "montecarlo", fake, raising=False)
     c = campaign(CASE1, 3, seed=7, workers=2, out=tmp_path / "mc", overrides={"mission.speed_mps": 9.0},
                  batch_size=16)
@@ -153,7 +153,7 @@ def test_campaign_calls_run_campaign(tmp_path, monkeypatch):
     assert len(calls) == 1
 
 
-@pytest.mark.skipif(importlib.util.find_spec("ltv.montecarlo") is None, reason="ltv.montecarlo not there yet")
+@pytest.mark.skipif(importlib.util.find_spec("ltv_tools.montecarlo") is None, reason="ltv_tools.montecarlo not there yet")
 def test_campaign_real(tmp_path):
     c = campaign(CASE1, 2, seed=1, out=tmp_path / "mc", overrides=HOP)
     assert c.runs == 2 and 0 <= c.failures <= 2

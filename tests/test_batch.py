@@ -14,11 +14,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from ltv.batch import StackError, build_members, fly_batch, stack
-from ltv.build import build
-from ltv.runner import fly
-from ltv.scenario import load
-from ltv.summary import summarise
+from ltv_engines.batch import StackError, build_members, fly_batch, stack
+from ltv_assembly.build import build
+from ltv_engines.inprocess import fly
+from ltv_assembly.scenario import load
+from ltv_engines.summary import summarise
 from ltv_plant.ops import ARRAY, SCALAR
 
 SCEN = Path(__file__).resolve().parents[1] / "scenarios"

@@ -41,10 +41,10 @@ LAUNCH_FILE = WS_SRC / "ltv_bringup" / "launch" / "sil.launch.py"
 # package -> console_scripts it must provide (executable -> "module:function")
 PACKAGES = {
     "ltv_msgs_py": {},
-    "ltv_plant": {"plant": "ltv_plant.ros_plant:main", "sensors": "ltv_plant.ros_sensors:main"},
-    "ltv_gnc": {"gnc": "ltv_gnc.ros_node:main"},
-    "ltv_rcs": {"rcs": "ltv_rcs.ros_node:main"},
-    "ltv": {"recorder": "ltv.ros.recorder:main", "ltv": "ltv.cli:main"},
+    "ltv_plant": {"plant": "ltv_nodes.plant:main", "sensors": "ltv_nodes.sensors:main"},
+    "ltv_gnc": {"gnc": "ltv_nodes.gnc:main"},
+    "ltv_rcs": {"rcs": "ltv_nodes.rcs:main"},
+    "ltv": {"recorder": "ltv_nodes.recorder:main", "ltv": "ltv.cli:main"},
     "ltv_bringup": {},
 }
 PYTHON_PACKAGES = [p for p in PACKAGES if p != "ltv_bringup"]  # each a symlink to ROOT/<pkg>
@@ -231,8 +231,8 @@ def test_dependency_graph_is_acyclic_and_bringup_depends_on_everything():
     for p in PACKAGES:
         visit(p, [])
     assert deps["ltv_bringup"] == set(PACKAGES) - {"ltv_bringup"}
-    # ltv imports ltv_plant, ltv_gnc, ltv_rcs (ltv.build); the reverse import of the nodes
-    # (ltv.ros.base) is the one left undeclared, see ros_ws/README.md
+    # ltv imports ltv_plant, ltv_gnc, ltv_rcs (ltv_assembly.build); the reverse import of the nodes
+    # (ltv_nodes.runtime) is the one left undeclared, see ros_ws/README.md
     assert {"ltv_msgs_py", "ltv_plant", "ltv_gnc", "ltv_rcs"} <= deps["ltv"]
     for msg_pkg in ("rclpy", "std_msgs", "sensor_msgs", "geometry_msgs", "rosgraph_msgs"):
         assert msg_pkg in exec_depends("ltv_msgs_py")
@@ -365,8 +365,8 @@ def test_installed_packages_import_from_the_install_tree(colcon_install):
         assert str(colcon_install.install / pkg) in ament, f"{pkg} missing from AMENT_PREFIX_PATH"
     code = ("import importlib, json, sys; mods = sys.argv[1:]; "
             "print(json.dumps({m: importlib.import_module(m).__file__ for m in mods}))")
-    mods = ["ltv_msgs_py.ros", "ltv_plant.ros_plant", "ltv_plant.ros_sensors", "ltv_gnc.ros_node",
-            "ltv_rcs.ros_node", "ltv.ros.recorder", "ltv.cli"]
+    mods = ["ltv_msgs_py.ros", "ltv_nodes.plant", "ltv_nodes.sensors", "ltv_nodes.gnc",
+            "ltv_nodes.rcs", "ltv_nodes.recorder", "ltv.cli"]
     out = subprocess.run([sys.executable, "-c", code, *mods], env=env, cwd=colcon_install.base,
                          capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stderr
@@ -406,7 +406,7 @@ def test_installed_graph_flies_as_the_launch_file_starts_it(colcon_install, monk
     env = sourced_environment(colcon_install.install)
     domain = os.environ.get("LTV_TEST_DOMAIN_ID") or str(131 + os.getpid() % 30)
     env.update(ROS_DOMAIN_ID=domain, ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST",
-               FASTRTPS_DEFAULT_PROFILES_FILE=str(ROOT / "ltv_msgs_py" / "fastdds_localhost.xml"))
+               FASTRTPS_DEFAULT_PROFILES_FILE=str(ROOT / "src" / "2_contract" / "ltv_msgs_py" / "fastdds_localhost.xml"))
     run_dir = tmp_path / "run"
     procs = {}
     try:

@@ -9,9 +9,9 @@ from pathlib import Path
 
 import pytest
 
-from ltv import envelope as env
+from ltv_tools import envelope as env
 from ltv.cli import main
-from ltv.scenario import load
+from ltv_assembly.scenario import load
 
 ROOT = Path(__file__).resolve().parents[1]
 LOW_FUEL = {"vehicle": {"propellant_kg": 12.0}}

@@ -1,4 +1,4 @@
-"""ltv.figures and ``ltv figures``: the PNGs of the paper's figures and the attitude helpers."""
+"""ltv_tools.figures and ``ltv figures``: the PNGs of the paper's figures and the attitude helpers."""
 from __future__ import annotations
 
 import argparse
@@ -8,8 +8,8 @@ import matplotlib.image as mpimg
 import numpy as np
 import pytest
 
-from ltv import figures as F
-from ltv.runner import HISTORY_FIELDS
+from ltv_tools import figures as F
+from ltv_engines.inprocess import HISTORY_FIELDS
 from ltv_plant.quaternion import from_pitch, to_euler_321
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"

@@ -10,10 +10,10 @@ import math
 import numpy as np
 import pytest
 
-from ltv.build import build, mission, nominal_model
-from ltv.runner import HISTORY_FIELDS, fly
-from ltv.scenario import load
-from ltv.summary import summarise
+from ltv_assembly.build import build, mission, nominal_model
+from ltv_engines.inprocess import HISTORY_FIELDS, fly
+from ltv_assembly.scenario import load
+from ltv_engines.summary import summarise
 from ltv_gnc.guidance import Phase
 from ltv_gnc.trim import solve_trim
 

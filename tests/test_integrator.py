@@ -140,9 +140,9 @@ def test_default_step_error_over_the_segment_is_far_below_a_millimetre(reference
 def test_closed_loop_case1_is_converged_at_the_default_step():
     """The representative flight (case 1, closed loop, GNC at 50 Hz, PWPF roll): 2 substeps
     (dt = 0.01 s) against 4 (dt = 0.005 s) -- same commands at every tick, trajectories equal."""
-    from ltv.build import build
-    from ltv.runner import fly
-    from ltv.scenario import load
+    from ltv_assembly.build import build
+    from ltv_engines.inprocess import fly
+    from ltv_assembly.scenario import load
 
     runs = {}
     for substeps in (2, 4):

@@ -1,4 +1,4 @@
-"""Tests of ltv.mcap_log, the crash-safe ROS 2 MCAP writer.
+"""Tests of ltv_nodes.mcap_log, the crash-safe ROS 2 MCAP writer.
 
 The reader used as the truth is independent of the code under test: the ``mcap``
 library's indexed reader (``mcap.reader.make_reader`` with CRC validation) and
@@ -36,7 +36,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension, String
 
-from ltv.mcap_log import (
+from ltv_nodes.mcap_log import (
     DEFINITION_SEPARATOR,
     McapReadError,
     McapRecorder,
@@ -337,7 +337,7 @@ def test_message_definition_implicit_rules(tmp_path, monkeypatch):
 
 
 def test_bad_type_names():
-    from ltv.mcap_log import MessageDefinitionError
+    from ltv_nodes.mcap_log import MessageDefinitionError
 
     for bad in ("Imu", "sensor_msgs/srv/Imu", "no_such_pkg_xyz/msg/Foo", "a/b/c/d"):
         with pytest.raises(MessageDefinitionError):
@@ -347,7 +347,7 @@ def test_bad_type_names():
 def test_qos_profiles_yaml_forms():
     from rclpy.qos import QoSProfile, ReliabilityPolicy, DurabilityPolicy
 
-    from ltv.mcap_log import qos_profiles_yaml_from_qos
+    from ltv_nodes.mcap_log import qos_profiles_yaml_from_qos
 
     a = yaml.safe_load(qos_profiles_yaml(ReliabilityPolicy.BEST_EFFORT, DurabilityPolicy.TRANSIENT_LOCAL,
                                          "keep_all", 0, deadline=(1, 5)))
@@ -468,7 +468,7 @@ import sys, time
 from rclpy.serialization import serialize_message
 from sensor_msgs.msg import Imu
 from std_msgs.msg import Float64MultiArray
-from ltv.mcap_log import McapRecorder
+from ltv_nodes.mcap_log import McapRecorder
 
 path, duration, quiet = sys.argv[1], float(sys.argv[2]), float(sys.argv[3])
 rec = McapRecorder(path, flush_interval_s=1.0)

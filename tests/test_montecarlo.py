@@ -11,9 +11,9 @@ from pathlib import Path
 
 import pytest
 
-from ltv import montecarlo as mc
+from ltv_tools import montecarlo as mc
 from ltv.cli import main
-from ltv.scenario import load
+from ltv_assembly.scenario import load
 
 ROOT = Path(__file__).resolve().parents[1]
 CASE1 = ROOT / "scenarios" / "case1.yaml"
@@ -109,7 +109,7 @@ def test_unknown_scenario_exits_2(tmp_path, capsys):
 
 
 def test_cli_campaign_with_gates(tmp_path, capsys):
-    pytest.importorskip("ltv.gates")
+    pytest.importorskip("ltv_tools.gates")
     out = tmp_path / "cli"
     code = main(["mc", str(CASE1), "--runs", "4", "--seed", "2", "--out", str(out), *SHORT_SET,
                  "--quiet", "--no-plots", "--assert", "runs==4", "--assert", "failures<=4"])

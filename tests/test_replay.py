@@ -56,12 +56,12 @@ def per_topic(msgs):
 
 
 def test_ros_replay_republishes_every_message_once_in_order_unchanged(run, tmp_path):
-    from ltv.ros.orchestrator import DomainLease, ros_environment
+    from ltv_engines.orchestrator import DomainLease, ros_environment
 
     lease = DomainLease()
     try:
         env = ros_environment(lease.domain)
-        rec = subprocess.Popen([sys.executable, "-m", "ltv.ros.recorder", "--ros-args",
+        rec = subprocess.Popen([sys.executable, "-m", "ltv_nodes.recorder", "--ros-args",
                                 "-p", f"scenario:={run / 'scenario.yaml'}", "-p", f"run_dir:={tmp_path}",
                                 "-p", f"output:={tmp_path / 'replayed.mcap'}"],
                                env=env, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT,
@@ -135,7 +135,7 @@ def test_gnc_check_finds_a_changed_gain(run, tmp_path):
 
 def test_gnc_check_of_an_external_command(run):
     """The built-in node started as an external GNC (the way flight software is plugged in)."""
-    cmd = (f"{sys.executable} -m ltv_gnc.ros_node --ros-args -p scenario:=$LTV_SCENARIO -p run_dir:=$LTV_RUN_DIR "
+    cmd = (f"{sys.executable} -m ltv_nodes.gnc --ros-args -p scenario:=$LTV_SCENARIO -p run_dir:=$LTV_RUN_DIR "
            "-p use_sim_time:=false")
     proc = ltv("replay", run / "run.mcap", "--gnc-check", "--gnc-cmd", cmd, timeout=180)
     assert proc.returncode == 0, proc.stdout + proc.stderr
@@ -148,7 +148,7 @@ def _damaged_copy(run: Path, dest: Path, keep: float | None = None, flip_at: flo
     """A copy of the run folder whose recording is cut at ``keep`` or has 64 bytes inverted at ``flip_at``
     (fractions of its size).  The recording is first rewritten in small chunks (16 kB), so that a
     damaged chunk is one among many whatever the wall time of the flight was."""
-    from ltv.mcap_log import McapRecorder, read_messages
+    from ltv_nodes.mcap_log import McapRecorder, read_messages
 
     dest.mkdir(parents=True, exist_ok=True)
     for name in ("scenario.yaml", "summary.json"):
@@ -171,8 +171,8 @@ def _damaged_copy(run: Path, dest: Path, keep: float | None = None, flip_at: flo
 
 
 def test_truncated_recording_gives_a_clear_error_and_replays_what_is_readable(run, tmp_path):
-    from ltv import viz
-    from ltv.mcap_log import read_messages
+    from ltv_tools import viz
+    from ltv_nodes.mcap_log import read_messages
 
     mcap = _damaged_copy(run, tmp_path / "trunc", keep=0.6)
     readable = read_messages(mcap, tolerant=True, decode=False)
@@ -190,7 +190,7 @@ def test_truncated_recording_gives_a_clear_error_and_replays_what_is_readable(ru
 
 
 def test_corrupt_chunk_is_skipped_and_named(run, tmp_path):
-    from ltv.replay import open_recording, replay_ros
+    from ltv_tools.replay import open_recording, replay_ros
 
     mcap = _damaged_copy(run, tmp_path / "corrupt", flip_at=0.3)
     proc = ltv("replay", mcap, "--rerun", tmp_path / "corrupt.rrd")

@@ -35,9 +35,9 @@ def run(tmp_path_factory):
 
 
 def _inprocess_history(scenario: Path) -> np.ndarray:
-    from ltv.build import build
-    from ltv.runner import fly
-    from ltv.scenario import load
+    from ltv_assembly.build import build
+    from ltv_engines.inprocess import fly
+    from ltv_assembly.scenario import load
 
     cfg = load(scenario)
     system, rngs = build(cfg, 0)
@@ -45,8 +45,8 @@ def _inprocess_history(scenario: Path) -> np.ndarray:
 
 
 def test_history_from_the_recording_equals_the_in_process_engine(run):
-    from ltv.replay import history_from_recording, open_recording
-    from ltv.runner import HISTORY_FIELDS
+    from ltv_tools.replay import history_from_recording, open_recording
+    from ltv_engines.inprocess import HISTORY_FIELDS
 
     table, info = history_from_recording(open_recording(run / "run.mcap"))
     assert info == {"rows": 501, "missing_topics": []}
@@ -95,9 +95,9 @@ def test_report_of_an_in_process_run_uses_its_history(tmp_path):
 
 
 def test_a_recording_without_status_still_gives_a_history_and_a_page(run, tmp_path):
-    from ltv.replay import history_from_recording, open_recording
-    from ltv.report import build_report
-    from ltv.runner import HISTORY_FIELDS
+    from ltv_tools.replay import history_from_recording, open_recording
+    from ltv_tools.report import build_report
+    from ltv_engines.inprocess import HISTORY_FIELDS
     from ltv_msgs_py import contract
 
     topics = [t.name for t in contract.DATA_TOPICS if t.key != "status"]  # e.g. an external GNC without status
@@ -110,7 +110,7 @@ def test_a_recording_without_status_still_gives_a_history_and_a_page(run, tmp_pa
     folder.mkdir()
     for name in ("summary.json", "scenario.yaml"):
         (folder / name).write_bytes((run / name).read_bytes())
-    from ltv.mcap_log import McapRecorder, read_messages
+    from ltv_nodes.mcap_log import McapRecorder, read_messages
 
     src = read_messages(run / "run.mcap", decode=False, topics=topics)
     types = {t.name: t.type for t in contract.DATA_TOPICS}

@@ -1,6 +1,6 @@
 """Scenario validation: every class of bad input gives its named error.
 
-Checked twice: ``ltv.scenario.validate``/``load`` raise ScenarioError whose
+Checked twice: ``ltv_assembly.scenario.validate``/``load`` raise ScenarioError whose
 message names the key path and what is allowed, and the CLI
 (``ltv run bad.yaml --out DIR``) exits with code 2, names the key on stderr and
 leaves no run folder behind.
@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 
-from ltv.scenario import SCHEMA, ScenarioError, defaults, load, validate
+from ltv_assembly.scenario import SCHEMA, ScenarioError, defaults, load, validate
 
 ROOT = Path(__file__).resolve().parents[1]
 LTV = ROOT / ".venv" / "bin" / "ltv"

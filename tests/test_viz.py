@@ -81,7 +81,7 @@ def rows(rrd: Path, entity: str, column: str, static: bool = False):
 # -- the conversion ----------------------------------------------------------
 
 def test_rrd_holds_every_entity_with_one_row_per_message(flight):
-    from ltv import viz
+    from ltv_tools import viz
 
     counts = recorded_counts(flight["run"])
     n = counts["/ltv/truth/state"]
@@ -154,7 +154,7 @@ def test_world_is_the_local_frame_y_up_right_handed(flight):
 
 
 def test_live_bridge_and_replay_hold_the_same_content(flight):
-    from ltv import viz
+    from ltv_tools import viz
 
     live, replay = viz.rrd_row_counts(flight["live"]), viz.rrd_row_counts(flight["replay"])
     assert set(live) == set(replay)
@@ -177,7 +177,7 @@ def test_decoders_agree_and_rcs_firings_become_arrows():
     """CDR bytes and decoded messages give the same values; thrusters on -> arrows at their positions."""
     from rclpy.serialization import serialize_message
 
-    from ltv import viz
+    from ltv_tools import viz
     from ltv_msgs_py import contract
     from ltv_msgs_py.ros import array_message, imu_message, pose_message
 
@@ -198,7 +198,7 @@ def test_decoders_agree_and_rcs_firings_become_arrows():
 
 
 def test_replay_reports_what_it_wrote(flight):
-    from ltv import viz
+    from ltv_tools import viz
 
     n = len(viz.rrd_row_counts(flight["replay"]))
     assert f"rerun recording: {flight['replay']} (" in flight["replay_out"]

@@ -31,11 +31,11 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from ltv import montecarlo as mc  # noqa: E402
-from ltv.batch import build_members, fly_batch  # noqa: E402
-from ltv.build import build  # noqa: E402
-from ltv.runner import fly  # noqa: E402
-from ltv.scenario import load  # noqa: E402
+from ltv_tools import montecarlo as mc  # noqa: E402
+from ltv_engines.batch import build_members, fly_batch  # noqa: E402
+from ltv_assembly.build import build  # noqa: E402
+from ltv_engines.inprocess import fly  # noqa: E402
+from ltv_assembly.scenario import load  # noqa: E402
 from ltv_plant import ops  # noqa: E402
 
 CASE1 = ROOT / "scenarios" / "case1.yaml"

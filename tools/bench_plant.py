@@ -60,9 +60,9 @@ def main(argv=None) -> int:
     t_step = best_per_call(lambda: plant.step(0.0, state, u), 3000, args.repeats)
 
     # full in-process flight of case 1
-    from ltv.build import build
-    from ltv.runner import fly
-    from ltv.scenario import load
+    from ltv_assembly.build import build
+    from ltv_engines.inprocess import fly
+    from ltv_assembly.scenario import load
 
     cfg = load(ROOT / "scenarios" / "case1.yaml")
     best = None

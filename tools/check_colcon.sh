@@ -111,7 +111,7 @@ fi
 
 if [ -x "$PROJECT_PY" ]; then
     (cd "$ROOT" && LTV_COLCON="$COLCON" ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST \
-        FASTRTPS_DEFAULT_PROFILES_FILE="$ROOT/ltv_msgs_py/fastdds_localhost.xml" \
+        FASTRTPS_DEFAULT_PROFILES_FILE="$ROOT/src/2_contract/ltv_msgs_py/fastdds_localhost.xml" \
         "$PROJECT_PY" -m pytest -q -p no:cacheprovider tests/test_colcon.py)
 else
     echo "check_colcon: no project interpreter at $PROJECT_PY: tests/test_colcon.py not run"

@@ -3,7 +3,7 @@
 <package format="3">
   <name>ltv</name>
   <version>0.1.0</version>
-  <description>LTV SIL orchestration (ltv CLI), recorder node and the shared node plumbing (ltv.ros.base).</description>
+  <description>LTV SIL orchestration (ltv CLI), recorder node and the shared node plumbing (ltv_nodes.runtime).</description>
   <maintainer email="ltv-sil@example.com">LTV SIL team</maintainer>
   <license>TODO: License declaration</license>
 

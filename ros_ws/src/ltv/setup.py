@@ -21,7 +21,7 @@ setup(
     license='TODO: License declaration',
     entry_points={
         'console_scripts': [
-            'recorder = ltv.ros.recorder:main',
+            'recorder = ltv_nodes.recorder:main',
             'ltv = ltv.cli:main',
         ],
     },

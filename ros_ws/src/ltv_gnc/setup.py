@@ -21,7 +21,7 @@ setup(
     license='TODO: License declaration',
     entry_points={
         'console_scripts': [
-            'gnc = ltv_gnc.ros_node:main',
+            'gnc = ltv_nodes.gnc:main',
         ],
     },
 )

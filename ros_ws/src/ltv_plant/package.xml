@@ -7,8 +7,8 @@
   <maintainer email="ltv-sil@example.com">LTV SIL team</maintainer>
   <license>TODO: License declaration</license>
 
-  <!-- The ROS nodes of this package also import ltv.ros.base (package `ltv`), and `ltv`
-       imports this package (ltv.build).  package.xml cannot declare that cycle (colcon
+  <!-- The ROS nodes of this package also import ltv_nodes.runtime (package `ltv`), and `ltv`
+       imports this package (ltv_assembly.build).  package.xml cannot declare that cycle (colcon
        refuses circular dependencies), so only `ltv` -> this package is declared; build
        the whole workspace, or select the packages up to ltv_bringup (see ros_ws/README.md). -->
   <exec_depend>ltv_msgs_py</exec_depend>

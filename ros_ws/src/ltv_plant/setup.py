@@ -21,8 +21,8 @@ setup(
     license='TODO: License declaration',
     entry_points={
         'console_scripts': [
-            'plant = ltv_plant.ros_plant:main',
-            'sensors = ltv_plant.ros_sensors:main',
+            'plant = ltv_nodes.plant:main',
+            'sensors = ltv_nodes.sensors:main',
         ],
     },
 )

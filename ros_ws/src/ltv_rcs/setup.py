@@ -21,7 +21,7 @@ setup(
     license='TODO: License declaration',
     entry_points={
         'console_scripts': [
-            'rcs = ltv_rcs.ros_node:main',
+            'rcs = ltv_nodes.rcs:main',
         ],
     },
 )

@@ -1,1 +1,0 @@
-"""ROS 2 engine: node runtime, nodes' shared plumbing, orchestrator, recorder."""

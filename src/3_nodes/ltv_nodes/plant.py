@@ -1,0 +1,290 @@
+"""ROS 2 node of the 6DOF plant: a thin adapter around :class:`ltv_plant.plant.Plant`.
+
+Lockstep (default): the plant is the master clock.  At tick k it publishes
+/clock, the truth state and the truth pose at t_k, then waits until every node
+due at tick k has answered (wind from the sensors node, the GNC command, the
+RCS thruster states), and only then integrates to t_{k+1}.  Real time: a wall
+timer at the plant rate steps with the latest inputs.
+
+Watchdog and failsafe: when no valid GNC command arrives for ``gnc_timeout_s``
+(wall seconds while waiting in lockstep, simulated seconds in real time) the
+plant applies the failsafe -- engine throttle 0 (flight termination), gimbals
+centred, RCS thrusters off -- keeps integrating (ballistic fall) to touchdown
+or the scenario timeout, and the run ends with status ``gnc_timeout``.
+
+Malformed messages (wrong layout, length, stamp, NaN/inf, out of range) are
+rejected and counted; the previous valid value is held.
+"""
+from __future__ import annotations
+
+import math
+import sys
+import time
+
+from ltv_nodes.runtime import LOCKSTEP, LtvNode, TimingStats, main_for
+from ltv_msgs_py import contract
+from ltv_msgs_py.contract import COMMAND, STAMP_INDEX, THRUSTERS, TRUTH, WIND, MalformedMessage
+from ltv_msgs_py.ros import array_message, clock_message, pose_message, qos_profile, checked_tick, read_array, tick_of, topic_class
+from ltv_plant.dynamics import IDX, Controls
+
+INPUT_LAYOUTS = {"wind": WIND, "command": COMMAND, "thrusters": THRUSTERS}
+EXTERNAL_GRACE_S = contract.EXTERNAL_GRACE_S
+COMMAND_FIELDS = ("throttle_cmd", "gimbal_n_cmd", "gimbal_m_cmd")
+WIND_SPAN = WIND.span("wind_x", "wind_z")
+
+
+class PlantNode(LtvNode):
+    role = "plant"
+
+    def __init__(self):
+        super().__init__()
+        self.declare_parameter("gnc_timeout_s", 5.0)
+        self.declare_parameter("stall_timeout_s", 60.0)
+        self.declare_parameter("startup_timeout_s", 120.0)
+        # observers that take part in the readiness handshake (comma-separated roles, e.g. the live
+        # Rerun bridge): the flight starts only when they have announced themselves too
+        self.declare_parameter("observers", "")
+        self.gnc_timeout_s = float(self.get_parameter("gnc_timeout_s").value)
+        self.stall_timeout_s = float(self.get_parameter("stall_timeout_s").value)
+        self.startup_timeout_s = float(self.get_parameter("startup_timeout_s").value)
+        self.plant = self.system.plant
+        gmax = self.plant.model.actuators.gimbal_max_rad
+        self.ranges = {"command": {"gimbal_n_cmd": (-gmax, gmax), "gimbal_m_cmd": (-gmax, gmax)}}
+        truth_fed = self.system.navigation_mode == "truth"
+        self.pub = {"truth_pose": self.publisher("truth_pose")}
+        # the RCS driver ticks on /clock in lockstep only
+        self.pub["clock"] = self.publisher("clock", expect=len(contract.TOPIC["clock"].subscribers)
+                                           - (self.mode != LOCKSTEP))
+        self.pub["truth"] = self.publisher("truth", expect=len(contract.TOPIC["truth"].subscribers) + truth_fed)
+        self.inbox: dict[str, dict[int, tuple]] = {k: {} for k in INPUT_LAYOUTS}
+        self.latest: dict[str, tuple | None] = {k: None for k in INPUT_LAYOUTS}
+        for key in INPUT_LAYOUTS:
+            self.subscription(key, lambda msg, key=key: self.on_input(key, msg))
+        self.ready_nodes: set[str] = set()
+        self.create_subscription(topic_class("ready"), contract.TOPIC["ready"].name,
+                                 lambda msg: self.ready_nodes.add(msg.data), qos_profile(contract.QOS_READY))
+        self.n_sens, self.n_gnc, self.n_rcs = self.ticks("sensors_hz"), self.ticks("gnc_hz"), self.ticks("rcs_hz")
+        self.ps = self.plant.initial_state()
+        self.controls = Controls(self.ps.x[IDX["throttle"]], 0.0, 0.0, 0.0)
+        self.out = self.plant.output(self.ps, self.controls)
+        self.k = 0
+        self.max_acc = 0.0
+        self.failsafe_at: float | None = None
+        self.abort_reason: str | None = None
+        self.last_command_t = 0.0
+        self.wall0 = None
+        self.wall_end = None
+        self.interrupted = False
+        self.physics_s = 0.0  # plant step (RK4) wall time
+        self.publish_s = 0.0  # building and publishing the tick's messages
+
+    # -- inputs --------------------------------------------------------------
+    def on_input(self, key: str, msg) -> None:
+        try:
+            values = read_array(INPUT_LAYOUTS[key], msg, self.ranges.get(key))
+            k = checked_tick(values[STAMP_INDEX], self.base_period, INPUT_LAYOUTS[key].name)
+        except MalformedMessage as exc:
+            self.reject(key, exc)
+            if self.mode == LOCKSTEP:  # a rejected answer still answers the tick: hold the last valid value
+                try:
+                    k = tick_of(float(msg.data[STAMP_INDEX]), self.base_period)
+                    self.inbox[key].setdefault(k, None)
+                except Exception:  # noqa: BLE001 - unreadable stamp: the tick stays unanswered
+                    pass
+            return
+        if self.mode == LOCKSTEP:
+            self.inbox[key][k] = values
+        else:
+            self.latest[key] = values
+            if key == "command":
+                self.last_command_t = self.k * self.base_period
+
+    # -- outputs -------------------------------------------------------------
+    def publish_tick(self) -> None:
+        t = self.k * self.base_period
+        out = self.out
+        td = out.touchdown
+        self.pub["clock"].publish(clock_message(t))
+        self.pub["truth"].publish(array_message(TRUTH, (
+            t, *out.x, *out.specific_force_body, *out.accel_local, out.thrust_n,
+            1.0 if out.landed else 0.0, td.time_s if td is not None else -1.0)))
+        self.pub["truth_pose"].publish(pose_message(t, out.x[0:3], out.x[6:10]))
+
+    def apply_inputs(self, values: dict) -> None:
+        for key, v in values.items():
+            if v is not None:
+                self.latest[key] = v
+        cmd, thr, wind = self.latest["command"], self.latest["thrusters"], self.latest["wind"]
+        if self.failsafe_at is not None:
+            throttle = gn = gm = roll = 0.0
+        else:
+            throttle, gn, gm = COMMAND.unpack(cmd, *COMMAND_FIELDS) if cmd else (self.controls.throttle_cmd, 0.0, 0.0)
+            roll = THRUSTERS.unpack(thr, "roll_deflection") if thr else 0.0
+        w = wind[WIND_SPAN] if wind else (0.0, 0.0, 0.0)
+        self.controls = Controls(throttle, gn, gm, roll, *w)
+
+    def step_plant(self) -> bool:
+        """Advance one tick; False when the flight is over."""
+        acc = self.out.accel_local
+        a = math.sqrt(acc[0] ** 2 + acc[1] ** 2 + acc[2] ** 2)
+        self.max_acc = max(self.max_acc, a)
+        t = self.k * self.base_period
+        if self.out.landed or t >= self.system.timeout_s:
+            return False
+        if self.failsafe_at is not None and self.ps.on_pad:  # after the engine cut, at rest on the pad
+            return False
+        self.ps, self.out = self.plant.step(t, self.ps, self.controls)
+        self.k += 1
+        return True
+
+    def due(self) -> list[str]:
+        need = []
+        if self.k % self.n_sens == 0:
+            need.append("wind")
+        if self.failsafe_at is None:
+            if self.k % self.n_gnc == 0:
+                need.append("command")
+            if self.k % self.n_rcs == 0:
+                need.append("thrusters")
+        return need
+
+    # -- main loops ----------------------------------------------------------
+    def wait_graph(self, executor) -> None:
+        """Wait until the plant's own endpoints are matched and every node has announced readiness.
+
+        An external GNC should announce itself on /ltv/sync/ready too; one that does not is
+        accepted EXTERNAL_GRACE_S after its command publisher and its sensor subscriptions
+        have appeared (docs/interface.md)."""
+        self.become_ready(self.startup_timeout_s)
+        need = {"recorder", "sensors", "rcs"} | ({"gnc"} if self.gnc_kind == "builtin" else set())
+        need |= {r for r in str(self.get_parameter("observers").value).split(",") if r}
+        deadline = time.monotonic() + self.startup_timeout_s
+        external_seen = None
+        report = time.monotonic() + 5.0
+        while True:
+            if need <= self.ready_nodes:
+                if self.gnc_kind == "builtin" or "gnc" in self.ready_nodes:
+                    return
+                seen = (self.count_publishers(contract.TOPIC["command"].name) >= 1
+                        and max(self.count_subscribers(contract.TOPIC[k].name) for k in ("imu", "pose")) >= 2)
+                if seen:
+                    external_seen = external_seen or time.monotonic()
+                    if time.monotonic() - external_seen >= EXTERNAL_GRACE_S:
+                        self.get_logger().warning("plant: the external GNC did not announce itself on "
+                                                  f"{contract.TOPIC['ready'].name}; starting after the grace time")
+                        return
+            self.check_stop()
+            if time.monotonic() > report:
+                report += 5.0
+                self.get_logger().info(f"plant: ready so far: {sorted(self.ready_nodes)}")
+            if time.monotonic() > deadline:
+                missing = sorted(need - self.ready_nodes) + (["gnc"] if "gnc" not in self.ready_nodes else [])
+                raise TimeoutError(f"plant: no readiness from {', '.join(sorted(set(missing)))} after "
+                                   f"{self.startup_timeout_s:g} s (is a GNC publishing on "
+                                   f"{contract.TOPIC['command'].name}? see docs/interface.md)")
+            executor.spin_once(timeout_sec=0.01)
+
+    def run(self, executor, stop) -> None:
+        self.get_logger().info(f"plant: waiting for the graph ({self.mode})")
+        self.wait_graph(executor)
+        self.get_logger().info("plant: graph up, flying")
+        self.wall0 = time.perf_counter()
+        if self.mode == LOCKSTEP:
+            self.run_lockstep(executor, stop)
+        else:
+            self.run_realtime(executor, stop)
+        self.wall_end = time.perf_counter()
+        self.flush(self.pub.values())
+        self.interrupted = bool(stop["flag"])
+        self.done = not self.interrupted and self.abort_reason is None
+
+    def run_lockstep(self, executor, stop) -> None:
+        self.wait_for_late_readers()
+        self.publish_tick()
+        while not stop["flag"]:
+            need = self.due()
+            t_wait = time.monotonic()
+            while not stop["flag"] and not all(self.k in self.inbox[key] for key in need):
+                executor.spin_once(timeout_sec=0.05)
+                waited = time.monotonic() - t_wait
+                missing = [key for key in need if self.k not in self.inbox[key]]
+                if "command" in missing and self.failsafe_at is None and waited > self.gnc_timeout_s:
+                    self.trigger_failsafe()
+                    need = self.due()
+                elif missing and waited > self.stall_timeout_s:
+                    self.abort_reason = f"no {', '.join(missing)} for tick {self.k} after {self.stall_timeout_s:g} s"
+                    self.get_logger().error("plant: " + self.abort_reason)
+                    return
+            if stop["flag"]:
+                return
+            t0 = time.perf_counter()
+            self.apply_inputs({key: self.inbox[key].pop(self.k) for key in need})
+            for key in self.inbox:  # drop anything older (answers after a failsafe)
+                for old in [kk for kk in self.inbox[key] if kk <= self.k]:
+                    del self.inbox[key][old]
+            if not self.step_plant():
+                return
+            t1 = time.perf_counter()
+            self.publish_tick()
+            t2 = time.perf_counter()
+            self.physics_s += t1 - t0
+            self.publish_s += t2 - t1
+
+    def trigger_failsafe(self) -> None:
+        self.failsafe_at = self.k * self.base_period
+        self.get_logger().error(f"plant: no GNC command for {self.gnc_timeout_s:g} s at t={self.failsafe_at:.2f} s: "
+                                "failsafe (engine cut, gimbals centred, RCS off)")
+
+    def run_realtime(self, executor, stop) -> None:
+        self.timing = TimingStats(self.base_period)
+        finished = {"flag": False}
+
+        def on_timer():
+            self.timing.tick()
+            if self.failsafe_at is None and self.k * self.base_period - self.last_command_t > self.gnc_timeout_s:
+                self.trigger_failsafe()
+            self.apply_inputs({})
+            if not self.step_plant():
+                finished["flag"] = True
+                return
+            self.publish_tick()
+
+        self.wait_for_late_readers()
+        self.publish_tick()
+        timer = self.wall_timer(self.base_period, on_timer)
+        while not stop["flag"] and not finished["flag"]:
+            executor.spin_once(timeout_sec=0.1)
+        timer.cancel()
+
+    def shutdown(self) -> None:
+        pass
+
+    def result(self) -> dict:
+        out = super().result()
+        ps = self.ps
+        td = ps.touchdown
+        out.update({
+            "ticks": self.k,
+            "t": ps.t,
+            "x": list(ps.x),
+            "landed": ps.landed,
+            "fuel_out_time_s": None if math.isnan(ps.fuel_out_time_s) else ps.fuel_out_time_s,
+            "touchdown": None if td is None else {"time_s": td.time_s, "state": list(td.state)},
+            "max_accel_mps2": self.max_acc,
+            "failsafe_at_s": self.failsafe_at,
+            "abort_reason": self.abort_reason,
+            "completed": self.done,
+            "physics_s": self.physics_s,
+            "publish_s": self.publish_s,
+            "interrupted": self.interrupted,
+            "wall_time_s": (self.wall_end or time.perf_counter()) - self.wall0 if self.wall0 else 0.0,
+        })
+        return out
+
+
+def main(argv=None) -> int:
+    return main_for(PlantNode, argv)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

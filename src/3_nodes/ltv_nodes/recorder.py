@@ -1,0 +1,106 @@
+"""Recorder node: every contract topic into ``run.mcap`` (ros2 profile, CDR payloads).
+
+Subscriptions are raw (the serialized CDR bytes are written as received, never
+re-encoded).  The log time of a message is the simulated time of its stamp, so
+a recording replays with the flight's own timing; the publish time is the wall
+receive time.  Chunks are flushed as the run goes (see :mod:`ltv_nodes.mcap_log`), so
+a killed run keeps what it recorded up to about the last second.  On SIGINT /
+SIGTERM the node drains what is still in flight, then closes the file with
+its summary section and the rosbag2 metadata.
+"""
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+import struct
+
+from ltv_nodes.mcap_log import McapRecorder, qos_profiles_yaml
+from ltv_nodes.runtime import LtvNode, main_for
+from ltv_msgs_py import contract
+from ltv_msgs_py.cdr import array_data
+from ltv_msgs_py.ros import message_class
+
+
+_STAMP = struct.Struct("<iI")
+
+
+def array_element_from_cdr(raw: bytes, index: int) -> float:
+    """Element ``index`` of a serialized Float64MultiArray (little-endian CDR), without deserialising."""
+    data = array_data(raw)
+    if index >= len(data):
+        raise ValueError(f"array has {len(data)} elements, no element {index}")
+    return data[index]
+
+
+def stamp_ns_from_cdr(type_name: str, raw: bytes) -> int:
+    """Simulated time [ns] carried by a serialized contract message, read from the CDR bytes.
+
+    Clock, Imu and PoseStamped start (after the 4-byte encapsulation header)
+    with a builtin_interfaces/Time; a contract Float64MultiArray carries the
+    time in data[0] after its layout.  Reading the few bytes directly avoids
+    deserialising every message in the recorder.  Little-endian CDR only.
+    """
+    if raw[1] != 1:  # encapsulation kind 0x0001 = CDR little endian
+        raise ValueError("not little-endian CDR")
+    if type_name != contract.MSG_ARRAY:
+        sec, nsec = _STAMP.unpack_from(raw, 4)
+        return sec * 1_000_000_000 + nsec
+    return int(round(array_element_from_cdr(raw, contract.STAMP_INDEX) * 1e9))
+
+
+class RecorderNode(LtvNode):
+    role = "recorder"
+
+    def __init__(self):
+        super().__init__()
+        self.declare_parameter("output", "")
+        path = self.get_parameter("output").value or str(Path(self.run_dir) / "run.mcap")
+        self.path = path
+        self.writer = McapRecorder(path)
+        q = contract.QOS_LOCKSTEP
+        self.counts: dict[str, int] = {}
+        self.last_rx = time.monotonic()
+        for topic in contract.DATA_TOPICS:
+            self.writer.add_channel(topic.name, topic.type, qos_profiles_yaml(q.reliability, q.durability,
+                                                                              q.history, q.depth))
+            cls = message_class(topic.type)
+            optional = topic.key == "status" and self.gnc_kind != "builtin"  # an external GNC may not send it
+            self.subscription(topic.key, lambda raw, t=topic, c=cls: self.on_raw(t, c, raw),
+                              expect=0 if optional else 1, raw=True)
+
+    def on_raw(self, topic, cls, raw: bytes) -> None:
+        now = time.time_ns()
+        try:
+            log_ns = stamp_ns_from_cdr(topic.type, raw)
+        except Exception:  # noqa: BLE001 - an undecodable message is still recorded, at receive time
+            log_ns = now
+        self.writer.write(topic.name, raw, log_ns, now)
+        self.counts[topic.name] = self.counts.get(topic.name, 0) + 1
+        self.last_rx = time.monotonic()
+
+    def run(self, executor, stop) -> None:
+        self.become_ready()
+        while not stop["flag"]:
+            executor.spin_once(timeout_sec=0.1)
+        # drain: keep receiving until nothing arrived for 0.3 s (at most 5 s)
+        end = time.monotonic() + 5.0
+        while time.monotonic() < end and time.monotonic() - self.last_rx < 0.3:
+            executor.spin_once(timeout_sec=0.05)
+
+    def shutdown(self) -> None:
+        self.writer.close()
+
+    def result(self) -> dict:
+        out = super().result()
+        out.update({"output": self.path, "messages": self.counts})
+        return out
+
+
+def main(argv=None) -> int:
+    return main_for(RecorderNode, argv)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,292 @@
+"""Shared plumbing of the ROS 2 nodes: parameters, blocks, matching, counters, timing.
+
+Each node is a thin adapter: it reads its parameters, builds the *same* blocks
+as the in-process engine with :func:`ltv_assembly.build.build`, and moves data between
+the contract topics and the blocks' ``step``.
+
+Parameters (``--ros-args -p name:=value``):
+``scenario`` (path of a scenario YAML; the orchestrator passes the resolved
+copy in the run folder), ``seed`` (int), ``disperse`` (bool), ``mode``
+(``lockstep`` or ``realtime``), ``run_dir`` (where the node writes
+``node-<name>.json`` when it stops), ``use_sim_time``.
+"""
+from __future__ import annotations
+
+import json
+import math
+import os
+import signal
+import time
+from pathlib import Path
+
+import rclpy
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+
+from ltv_assembly.build import build
+from ltv_assembly.scenario import load
+from ltv_msgs_py import contract
+from ltv_msgs_py.contract import MalformedMessage
+from ltv_msgs_py.ros import qos_profile, topic_class
+
+LOCKSTEP, REALTIME = "lockstep", "realtime"
+
+
+class TimingStats:
+    """Wall-clock periods of a periodic callback: jitter percentiles and missed deadlines."""
+
+    def __init__(self, period_s: float):
+        self.period_s = period_s
+        self.last: float | None = None
+        self.periods: list[float] = []
+
+    def tick(self) -> None:
+        now = time.perf_counter()
+        if self.last is not None:
+            self.periods.append(now - self.last)
+        self.last = now
+
+    def report(self) -> dict:
+        if not self.periods:
+            return {"samples": 0}
+        import numpy as np
+
+        p = np.array(self.periods)
+        jitter = np.abs(p - self.period_s)
+        return {
+            "samples": int(p.size),
+            "period_s": self.period_s,
+            "jitter_p50_ms": float(np.percentile(jitter, 50) * 1e3),
+            "jitter_p99_ms": float(np.percentile(jitter, 99) * 1e3),
+            "jitter_max_ms": float(jitter.max() * 1e3),
+            "missed_deadlines": int(np.sum(p > 1.5 * self.period_s)),
+        }
+
+
+class LtvNode(Node):
+    """Base class: parameters, the blocks of the scenario, rejection counters, result file."""
+
+    role = "node"
+
+    def __init__(self):
+        super().__init__(f"ltv_{self.role}")
+        self.declare_parameter("scenario", "")
+        self.declare_parameter("seed", 0)
+        self.declare_parameter("disperse", False)
+        self.declare_parameter("mode", LOCKSTEP)
+        self.declare_parameter("run_dir", "")
+        scenario = self.get_parameter("scenario").value
+        if not scenario:
+            raise SystemExit(f"{self.get_name()}: parameter 'scenario' is required")
+        self.cfg = load(scenario)
+        self.seed = int(self.get_parameter("seed").value)
+        self.mode = self.get_parameter("mode").value
+        if self.mode not in (LOCKSTEP, REALTIME):
+            raise SystemExit(f"{self.get_name()}: parameter 'mode' must be 'lockstep' or 'realtime', got {self.mode!r}")
+        self.run_dir = self.get_parameter("run_dir").value
+        self.system, self.rngs = build(self.cfg, self.seed, disperse=bool(self.get_parameter("disperse").value))
+        self.base_period = self.system.plant.period_s
+        self.declare_parameter("gnc", "builtin")
+        self.gnc_kind = self.get_parameter("gnc").value  # 'builtin' or 'external'
+        self.qos = qos_profile(contract.QOS_LOCKSTEP)
+        self._pubs: dict = {}  # key -> (publisher, expected matched subscribers)
+        self._subs: list = []  # (key, subscription, expected matched publishers)
+        self._ready_pub = None
+        self._ready_timer = None
+        self.announcements = 0
+        self.rejected: dict[str, int] = {}
+        self.timing: TimingStats | None = None
+        self.done = False
+        self.failure: BaseException | None = None  # set by a failing callback; the node then exits non-zero
+        self.busy_s = 0.0  # wall time spent inside this node's callbacks (for the tick-time breakdown)
+        self.callbacks = 0
+
+    # -- contract helpers ----------------------------------------------------
+    def publisher(self, key: str, expect: int | None = None):
+        """A publisher on a contract topic; ``expect`` matched subscribers (default: the contract's list)."""
+        pub = self.create_publisher(topic_class(key), contract.TOPIC[key].name, self.qos)
+        self._pubs[key] = (pub, len(contract.TOPIC[key].subscribers) if expect is None else expect)
+        return pub
+
+    def subscription(self, key: str, callback, expect: int = 1, raw: bool = False):
+        """A subscription on a contract topic; ``expect`` matched publishers before the node is ready."""
+        sub = self.create_subscription(topic_class(key), contract.TOPIC[key].name, self.timed(callback), self.qos,
+                                       raw=raw)
+        self._subs.append((key, sub, expect))
+        return sub
+
+    def become_ready(self, timeout_s: float = 120.0) -> None:
+        """Wait until every publisher and subscription of the node is matched (DDS discovery, both
+        directions), then announce readiness on /ltv/sync/ready every READY_PERIOD_S until the
+        first input arrives.  The plant starts the flight only when every node is ready, so no
+        first message can be lost to a reader that had not yet discovered its writer."""
+        deadline = time.monotonic() + timeout_s
+        next_report = time.monotonic() + 5.0
+        while True:
+            missing = [f"{contract.TOPIC[k].name} has {p.get_subscription_count()}/{n} subscribers"
+                       for k, (p, n) in self._pubs.items() if p.get_subscription_count() < n]
+            missing += [f"{contract.TOPIC[k].name} has {s.get_publisher_count()}/{n} publishers"
+                        for k, s, n in self._subs if s.get_publisher_count() < n]
+            if not missing:
+                break
+            if time.monotonic() > deadline:
+                raise TimeoutError(f"{self.get_name()}: not connected after {timeout_s:g} s: " + "; ".join(missing))
+            self.check_stop()
+            if time.monotonic() > next_report:
+                next_report += 5.0
+                self.get_logger().info("waiting for: " + "; ".join(missing))
+            time.sleep(0.002)
+        self.get_logger().info("connected")
+        if self.role == "plant":
+            return
+        ready_cls = topic_class("ready")
+        self._ready_pub = self.create_publisher(ready_cls, contract.TOPIC["ready"].name,
+                                                qos_profile(contract.QOS_READY))
+        msg = ready_cls()
+        msg.data = self.role
+
+        def announce():
+            self._ready_pub.publish(msg)
+            self.announcements += 1
+
+        announce()
+        self._ready_timer = self.wall_timer(contract.READY_PERIOD_S, announce)
+
+    def wall_timer(self, period_s: float, callback):
+        """A timer on the steady (wall) clock, whatever use_sim_time says: readiness and real-time loops."""
+        from rclpy.clock import Clock, ClockType
+
+        return self.create_timer(period_s, callback, clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+    def check_stop(self) -> None:
+        stop = getattr(self, "stop", None)
+        if stop is not None and stop["flag"]:
+            raise KeyboardInterrupt
+
+    def wait_for_late_readers(self, timeout_s: float = 5.0) -> None:
+        """Before the first output: every reader that the ROS graph shows on our topics (an
+        observer such as the live Rerun bridge, or an external GNC, that joined after this node
+        announced itself) must be matched by our writers too, or its first messages are lost."""
+        deadline = time.monotonic() + timeout_s
+        for key, (pub, _n) in self._pubs.items():
+            name = contract.TOPIC[key].name
+            while pub.get_subscription_count() < self.count_subscribers(name) and time.monotonic() < deadline:
+                time.sleep(0.002)
+
+    def stop_announcing(self) -> None:
+        if self._ready_timer is not None:
+            self._ready_timer.cancel()
+            self.destroy_timer(self._ready_timer)
+            self._ready_timer = None
+
+    def timed(self, callback):
+        """Wrap a callback so that its wall time is added to ``busy_s``."""
+        clock = time.perf_counter
+
+        def wrapper(*args):
+            t0 = clock()
+            if self._ready_timer is not None:
+                self.stop_announcing()
+                self.wait_for_late_readers()
+            try:
+                return callback(*args)
+            except Exception as exc:  # noqa: BLE001 - a failing callback ends the node, loudly
+                import traceback
+
+                self.get_logger().fatal(f"{self.get_name()}: callback failed: {exc!r}\n{traceback.format_exc()}")
+                self.failure = exc
+                if getattr(self, "stop", None) is not None:
+                    self.stop["flag"] = True
+            finally:
+                self.busy_s += clock() - t0
+                self.callbacks += 1
+
+        return wrapper
+
+    def reject(self, key: str, exc: MalformedMessage) -> None:
+        """Count (and log, rate-limited) a malformed message; it is never used."""
+        n = self.rejected.get(key, 0) + 1
+        self.rejected[key] = n
+        if n <= 3 or n % 100 == 0:
+            self.get_logger().warning(f"rejected message #{n} on {contract.TOPIC[key].name}: {exc}")
+
+    def ticks(self, rate_key: str) -> int:
+        hz = self.cfg["rates"][rate_key]
+        return int(round(self.cfg["rates"]["plant_hz"] / hz))
+
+    def flush(self, pubs, timeout_s: float = 2.0) -> None:
+        for p in pubs:
+            try:
+                p.wait_for_all_acked(rclpy.duration.Duration(seconds=timeout_s))
+            except Exception:  # noqa: BLE001 - best effort at shutdown
+                pass
+
+    def result(self) -> dict:
+        out = {"node": self.role, "rejected": dict(self.rejected), "busy_s": self.busy_s, "callbacks": self.callbacks,
+               "ready_announcements": self.announcements}
+        if self.timing is not None:
+            out["timing"] = self.timing.report()
+        return out
+
+    def write_result(self, extra: dict | None = None) -> None:
+        if not self.run_dir:
+            return
+        data = self.result()
+        if extra:
+            data.update(extra)
+        path = Path(self.run_dir) / f"node-{self.role}.json"
+        tmp = path.with_suffix(".json.tmp")
+        tmp.write_text(json.dumps(data, indent=2, allow_nan=True))
+        os.replace(tmp, path)
+
+
+def make_executor():
+    """The executor of every node: rclpy's EventsExecutor (Jazzy, C++ event queue) when
+    available -- measured several times cheaper per callback than the wait-set based
+    SingleThreadedExecutor -- else the SingleThreadedExecutor.  LTV_EXECUTOR=single forces the latter."""
+    if os.environ.get("LTV_EXECUTOR", "events") == "events":
+        try:
+            from rclpy.experimental import EventsExecutor
+
+            return EventsExecutor()
+        except ImportError:
+            pass
+    return SingleThreadedExecutor()
+
+
+def main_for(node_cls, argv=None) -> int:
+    """Standard entry point: init, construct, spin until shutdown or SIGINT/SIGTERM, write the result file."""
+    rclpy.init(args=argv)
+    node = None
+    code = 0
+    stop = {"flag": False}
+
+    def _stop(signum, frame):  # noqa: ARG001
+        stop["flag"] = True
+
+    signal.signal(signal.SIGTERM, _stop)
+    signal.signal(signal.SIGINT, _stop)
+    try:
+        node = node_cls()
+        executor = make_executor()
+        executor.add_node(node)
+        node.stop = stop
+        node.run(executor, stop)
+        if node.failure is not None:
+            code = 3
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except SystemExit as exc:
+        code = exc.code if isinstance(exc.code, int) else 2
+        if not isinstance(exc.code, int):
+            print(exc.code, flush=True)
+    finally:
+        if node is not None:
+            try:
+                node.shutdown()
+            finally:
+                node.write_result()
+                node.destroy_node()
+        if rclpy.ok():
+            rclpy.shutdown()
+    return code

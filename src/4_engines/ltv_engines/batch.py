@@ -1,0 +1,326 @@
+"""Batch engine: N members flown at once, with the block code of the single-run engines.
+
+The members' blocks come from :func:`ltv_assembly.build.build` (one ``System`` and one set of
+random generators per member, exactly as a single run gets them).  :func:`stack`
+merges them into one ``System`` whose per-member numbers -- the dispersed vehicle
+parameters, and for the envelope sweeps the mission's speed, altitude, distance,
+braking altitude -- are (N,) arrays, and :func:`fly_batch` runs the loop of
+:func:`ltv_engines.inprocess.fly` on states whose leaves are (N,) arrays: the same blocks in the
+same order at the same rates (plant output -> wind -> sensors -> GNC -> RCS -> plant
+step).  There is no second copy of the physics or of the guidance law: ``Plant.step``,
+``Navigator.step``, ``Guidance.step`` (phase manager, reference shaping, the Newton
+trim solve, the law (18)-(21)), the sensors, the wind and the PWPF are written with
+:mod:`ltv_plant.ops` and evaluate on floats or on member arrays.  The sensor and wind
+blocks draw each member's numbers from that member's own generators.
+
+Bit-identity.  Member i of a batch gives the very bits of the scalar in-process engine
+flown with the same scenario and seed (and so of the ROS engine): every operation is
+either correctly rounded (+ - * / sqrt, the same in Python and numpy) or the same
+numpy ufunc in both paths (exp, log, sin, cos, atan2: see :mod:`ltv_plant.ops`), the
+expressions are the same code in the same order, branches are per-member masks, and
+members never interact.  ``tests/test_batch.py`` asserts it on the touchdown and the
+whole final state.
+
+A member stops where the scalar loop would ``break`` (touchdown, or t >= timeout); its
+result is taken at that tick and it is dropped from the arrays (the batch shrinks, so
+the envelope's short flights do not pay for the long ones).  Each member keeps a
+decimated trajectory (t, x, y, z every ``trajectory_every`` ticks, plus its last tick)
+for the trajectory-beam figures.
+"""
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, replace
+from typing import Any, Callable, Sequence
+
+import numpy as np
+
+from ltv_plant.block import ticks_per_period
+from ltv_plant.dynamics import IDX, Controls
+from ltv_plant.environment import WindInputs
+from ltv_plant.plant import PlantState, Touchdown
+from ltv_plant.sensors import SensorTruth
+
+from ltv_assembly.build import System, build
+from .inprocess import FlightResult, truth_estimate
+
+TRAJECTORY_FIELDS = ("t", "x", "y", "z")
+
+
+class StackError(ValueError):
+    """Members that cannot share a batch (different blocks where only numbers may differ)."""
+
+
+# ----------------------------------------------------------------------------- stacking
+
+def _stack_dataclass(objs: Sequence[Any], what: str, allowed: set[str] | None = None):
+    """One instance of the (frozen) dataclass of ``objs`` whose differing float fields are (N,) arrays."""
+    first = objs[0]
+    values = {}
+    for f in dataclasses.fields(first):
+        if not f.init:
+            continue
+        vals = [getattr(o, f.name) for o in objs]
+        v0 = vals[0]
+        if all(_same(v, v0) for v in vals[1:]):
+            values[f.name] = v0
+            continue
+        if allowed is not None and f.name not in allowed:
+            raise StackError(f"{what}.{f.name} differs between members; only {sorted(allowed)} may")
+        if not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in vals):
+            raise StackError(f"{what}.{f.name} differs between members and is not a number")
+        values[f.name] = np.array(vals, dtype=float)
+    return replace(first, **values)
+
+
+def _same(a, b) -> bool:
+    if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+        return False
+    return type(a) is type(b) and a == b
+
+
+def _same_block(blocks: Sequence[Any], what: str) -> Any:
+    first = blocks[0]
+    key = _block_key(first)
+    for b in blocks[1:]:
+        if _block_key(b) != key:
+            raise StackError(f"the {what} block differs between members")
+    return first
+
+
+def _block_key(block):
+    if dataclasses.is_dataclass(block):
+        return block
+    return (type(block), block.period_s, getattr(block, "params", None))  # PwpfModulator: a plain class
+
+
+MISSION_VARIABLE = {"speed_mps", "altitude_m", "distance_m", "lateral_target_m", "braking_altitude_m",
+                    "braking_speed_mps", "vertical_reference_accel_mps2", "horizontal_reference_accel_mps2",
+                    "touchdown_altitude_m", "position_reference_speed_mps", "position_reference_accel_mps2",
+                    "settle_speed_mps"}
+VEHICLE_VARIABLE = {"cd_scale", "focus_offset_m", "mass_initial_kg", "inertia_scale"}
+
+
+def stack(systems: Sequence[System]) -> System:
+    """The batch System of ``systems``: dispersed vehicle numbers and mission numbers become (N,) arrays.
+
+    Everything else (rates, actuators, gains, sensors, wind, RCS, navigation) must be
+    the same for every member (:class:`StackError` otherwise)."""
+    if not systems:
+        raise StackError("no members")
+    s0 = systems[0]
+    vehicle = _stack_dataclass([s.plant.model.vehicle for s in systems], "vehicle", VEHICLE_VARIABLE)
+    model = replace(_same_block([replace(s.plant.model, vehicle=s0.plant.model.vehicle) for s in systems], "plant model"),
+                    vehicle=vehicle)
+    plant = replace(_same_block([replace(s.plant, model=s0.plant.model) for s in systems], "plant"), model=model)
+    missions = [s.gnc.guidance.mission for s in systems]
+    if len({m.kind for m in missions}) != 1:
+        raise StackError("mission.kind differs between members: fly vertical and horizontal missions in separate batches")
+    mission = _stack_dataclass(missions, "mission", MISSION_VARIABLE)
+    guidance = replace(_same_block([replace(s.gnc.guidance, mission=s0.gnc.guidance.mission) for s in systems],
+                                   "guidance"), mission=mission)
+    navigator = _same_block([s.gnc.navigator for s in systems], "navigation")
+    gnc = replace(_same_block([replace(s.gnc, guidance=s0.gnc.guidance) for s in systems], "GNC"),
+                  navigator=navigator, guidance=guidance)
+    for name in ("navigation_mode", "crash_speed_mps"):
+        if len({getattr(s, name) for s in systems}) != 1:
+            raise StackError(f"{name} differs between members")
+    timeouts = [s.timeout_s for s in systems]
+    timeout = timeouts[0] if len(set(timeouts)) == 1 else np.array(timeouts, dtype=float)
+    return System(plant, _same_block([s.wind for s in systems], "wind"), _same_block([s.sensors for s in systems], "sensors"),
+                  gnc, _same_block([s.rcs for s in systems], "RCS"), s0.navigation_mode, s0.dispersion, timeout,
+                  s0.crash_speed_mps, mission)
+
+
+def _take(tree, idx):
+    """Select members ``idx`` in every (N,) leaf of a state/output tree."""
+    if isinstance(tree, np.ndarray):
+        return tree[idx] if tree.ndim > 0 else tree
+    if isinstance(tree, tuple):
+        vals = [_take(v, idx) for v in tree]
+        return type(tree)(*vals) if hasattr(tree, "_fields") else tuple(vals)
+    if isinstance(tree, list):
+        return [tree[i] for i in idx.tolist()]
+    return tree
+
+
+def _take_params(obj, idx):
+    """A dataclass (recursively) whose (N,) array fields keep the members ``idx``."""
+    if isinstance(obj, np.ndarray):
+        return obj[idx] if obj.ndim > 0 else obj
+    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
+        changes = {}
+        for f in dataclasses.fields(obj):
+            if not f.init:
+                continue
+            v = getattr(obj, f.name)
+            nv = _take_params(v, idx)
+            if nv is not v:
+                changes[f.name] = nv
+        return replace(obj, **changes) if changes else obj
+    return obj
+
+
+def _subset_system(system: System, idx) -> System:
+    plant = _take_params(system.plant, idx)
+    guidance = _take_params(system.gnc.guidance, idx)
+    gnc = replace(system.gnc, guidance=guidance) if guidance is not system.gnc.guidance else system.gnc
+    timeout = system.timeout_s[idx] if isinstance(system.timeout_s, np.ndarray) else system.timeout_s
+    return replace(system, plant=plant, gnc=gnc, timeout_s=timeout, mission=guidance.mission)
+
+
+# ----------------------------------------------------------------------------- flying
+
+@dataclass
+class MemberResult:
+    """What one member's flight produced (the fields of a scalar FlightResult, plus its trajectory)."""
+
+    plant_state: PlantState  # plain floats, as the scalar engine's
+    max_accel_mps2: float
+    final_phase: int
+    trajectory: np.ndarray  # (n, 4): TRAJECTORY_FIELDS
+    error: str | None = None  # the member's numbers stopped being finite (the scalar engine raises there)
+
+    @property
+    def sim_time_s(self) -> float:
+        td = self.plant_state.touchdown
+        return td.time_s if td is not None else self.plant_state.t
+
+    def flight_result(self, wall_time_s: float = 0.0) -> FlightResult:
+        """The scalar engine's FlightResult (empty history) for :func:`ltv_engines.summary.summarise`."""
+        return FlightResult(self.plant_state, np.zeros((0, 0)), self.max_accel_mps2, self.sim_time_s, wall_time_s,
+                            False, self.final_phase)
+
+
+def _member_state(ps: PlantState, i: int) -> PlantState:
+    x = tuple(float(v[i]) for v in ps.x)
+    landed = bool(ps.landed[i])
+    td = Touchdown(float(ps.touchdown.time_s[i]), x) if landed else None
+    return PlantState(float(ps.t[i]), x, bool(ps.on_pad[i]), bool(ps.armed[i]), landed,
+                      float(ps.fuel_out_time_s[i]), td)
+
+
+def fly_batch(systems: Sequence[System], rngs: Sequence[dict], trajectory_every: int = 10,
+              progress: Callable | None = None) -> list[MemberResult]:
+    """Fly the members (``systems[i]`` with generators ``rngs[i]``, from :func:`ltv_assembly.build.build`) at once.
+
+    Returns one :class:`MemberResult` per member, in input order.  ``progress(t, active, total)``
+    is called every 250 ticks."""
+    n_total = len(systems)
+    if n_total == 0:
+        return []
+    if len(rngs) != n_total:
+        raise ValueError("one generator set per member")
+    system = stack(systems)
+    plant, wind, sensors, gnc, rcs = system.plant, system.wind, system.sensors, system.gnc, system.rcs
+    base = plant.period_s
+    n_wind, n_sens = ticks_per_period(wind, base), ticks_per_period(sensors, base)
+    n_gnc, n_rcs = ticks_per_period(gnc, base), ticks_per_period(rcs, base)
+    truth_fed = system.navigation_mode == "truth"
+    members = np.arange(n_total)
+    rng_sens = [r["sensors"] for r in rngs]
+    rng_wind = [r["wind"] for r in rngs]
+
+    with np.errstate(all="ignore"):  # members that crash may produce inf/nan; they never touch the others
+        ps = plant.initial_state(members=n_total)
+        ws, gs, rs = wind.initial_batch_state(n_total), gnc.initial_batch_state(n_total), rcs.initial_state(n_total)
+        controls = Controls(ps.x[IDX["throttle"]], 0.0, 0.0, 0.0)
+        out = plant.output(ps, controls)
+        wind_out = readings = cmd = est = rcs_out = None
+        max_acc = np.zeros(n_total)
+        results: list[MemberResult | None] = [None] * n_total
+        traj_rows: list[tuple] = []
+        k = 0
+        while True:
+            t = k * base
+            x = out.x
+            if k % n_wind == 0:
+                vrx, vry, vrz = x[3] - controls.wind_x, x[4] - controls.wind_y, x[5] - controls.wind_z
+                ws, wind_out = wind.step(t, ws, WindInputs(x[1], np.sqrt(vrx * vrx + vry * vry + vrz * vrz)), rng_wind)
+            if k % n_sens == 0:
+                _, readings = sensors.step(t, None, SensorTruth(x[0:3], x[6:10], x[10:13], out.specific_force_body),
+                                           rng_sens)
+            if k % n_gnc == 0:
+                gs, gnc_out = gnc.step(t, gs, readings, truth=truth_estimate(x) if truth_fed else None)
+                cmd, est = gnc_out.command, gnc_out.estimate
+            if k % n_gnc == 0:
+                bad = ~(np.isfinite(cmd.roll_cmd) & np.isfinite(cmd.throttle_cmd) & np.isfinite(cmd.gimbal_n_cmd)
+                        & np.isfinite(cmd.gimbal_m_cmd))
+                if bad.any():  # a diverged member: report it, fly the others on
+                    for j in np.flatnonzero(bad).tolist():
+                        results[int(members[j])] = MemberResult(_member_state(ps, j), float(max_acc[j]),
+                                                                int(np.broadcast_to(cmd.phase, bad.shape)[j]),
+                                                                np.zeros((0, 4)), f"non-finite GNC command at t = {t:g} s")
+                    if bad.all():
+                        break
+                    keep = np.flatnonzero(~bad)
+                    members, rng_sens, rng_wind = members[keep], [rng_sens[j] for j in keep.tolist()], \
+                        [rng_wind[j] for j in keep.tolist()]
+                    ps, out, ws, wind_out, readings, gs, cmd, est, rs, rcs_out, controls, max_acc = _take(
+                        (ps, out, ws, wind_out, readings, gs, cmd, est, rs, rcs_out, controls, max_acc), keep)
+                    system = _subset_system(system, keep)
+                    plant, gnc = system.plant, system.gnc
+                    x = out.x
+            if k % n_rcs == 0:
+                rs, rcs_out = rcs.step(t, rs, cmd.roll_cmd)
+            w = wind_out.velocity_local_mps
+            controls = Controls(cmd.throttle_cmd, cmd.gimbal_n_cmd, cmd.gimbal_m_cmd, rcs_out.roll_deflection,
+                                w[0], w[1], w[2])
+            acc = out.accel_local
+            a = np.sqrt(acc[0] * acc[0] + acc[1] * acc[1] + acc[2] * acc[2])
+            max_acc = np.where(a > max_acc, a, max_acc)
+            stop = out.landed | (t >= system.timeout_s)
+            if k % trajectory_every == 0 or stop.any():
+                rec = np.ones_like(stop) if k % trajectory_every == 0 else stop
+                traj_rows.append((members[rec], t, x[0][rec], x[1][rec], x[2][rec]))
+            if progress is not None and k % 250 == 0:
+                progress(t, int(members.size), n_total)
+            if stop.any():
+                phase = np.broadcast_to(cmd.phase, stop.shape)
+                for j in np.flatnonzero(stop).tolist():
+                    results[int(members[j])] = MemberResult(_member_state(ps, j), float(max_acc[j]), int(phase[j]),
+                                                            np.zeros((0, 4)))
+                if stop.all():
+                    break
+                keep = np.flatnonzero(~stop)
+                members = members[keep]
+                rng_sens = [rng_sens[j] for j in keep.tolist()]
+                rng_wind = [rng_wind[j] for j in keep.tolist()]
+                ps, out, ws, wind_out, readings, gs, cmd, est, rs, rcs_out, controls, max_acc = _take(
+                    (ps, out, ws, wind_out, readings, gs, cmd, est, rs, rcs_out, controls, max_acc), keep)
+                system = _subset_system(system, keep)
+                plant, gnc = system.plant, system.gnc
+            ps, out = plant.step(t, ps, controls)
+            k += 1
+    _attach_trajectories(results, traj_rows, n_total)
+    return results  # type: ignore[return-value]
+
+
+def _attach_trajectories(results, rows, n_total) -> None:
+    if not rows:
+        return
+    idx = np.concatenate([r[0] for r in rows])
+    t = np.concatenate([np.full(r[0].shape, r[1]) for r in rows])
+    xyz = [np.concatenate([r[i] for r in rows]) for i in (2, 3, 4)]
+    order = np.argsort(idx, kind="stable")
+    idx, t = idx[order], t[order]
+    xyz = [v[order] for v in xyz]
+    bounds = np.searchsorted(idx, np.arange(n_total + 1))
+    for i in range(n_total):
+        a, b = bounds[i], bounds[i + 1]
+        tr = np.column_stack([t[a:b], xyz[0][a:b], xyz[1][a:b], xyz[2][a:b]])
+        # the last tick may have been recorded twice (a decimation tick that is also the stop tick)
+        if tr.shape[0] >= 2 and tr[-1, 0] == tr[-2, 0]:
+            tr = tr[:-1]
+        results[i].trajectory = tr
+
+
+def build_members(cfg: dict, seeds: Sequence[int], disperse: bool = True,
+                  configs: Sequence[dict] | None = None) -> tuple[list[System], list[dict]]:
+    """``build(cfg_i, seed_i, disperse)`` for each member (``configs`` overrides ``cfg`` per member)."""
+    systems, rngs = [], []
+    for i, seed in enumerate(seeds):
+        s, r = build(configs[i] if configs is not None else cfg, seed, disperse=disperse)
+        systems.append(s)
+        rngs.append(r)
+    return systems, rngs

@@ -1,0 +1,333 @@
+"""Orchestrator of the ROS 2 engine: one process per node, a fresh domain, a clean stop.
+
+``run_graph`` starts the recorder, the sensors/wind node, the GNC (built-in,
+none for ``gnc='external'``, or a user command), the RCS driver and the plant,
+each as its own process with its own log under ``RUN_DIR/logs/``, on a
+ROS_DOMAIN_ID that no other run on this machine holds, with localhost-only
+discovery and the project's Fast DDS profile (shared memory + UDPv4 on
+127.0.0.1).  The plant waits for the graph by discovery; the orchestrator
+watches the processes, shows progress, and stops everything in order (the
+plant finishes, the other nodes flush, the recorder drains and closes
+``run.mcap``).  If a node dies the run stops, the recording is closed and the
+summary names the node.
+"""
+from __future__ import annotations
+
+import fcntl
+import json
+import os
+import random
+import shlex
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import yaml
+
+from ltv_msgs_py import contract
+
+FASTDDS_PROFILE = Path(contract.__file__).with_name("fastdds_localhost.xml")
+
+NODE_MODULES = {
+    "recorder": "ltv_nodes.recorder",
+    "sensors": "ltv_nodes.sensors",
+    "gnc": "ltv_nodes.gnc",
+    "rcs": "ltv_nodes.rcs",
+    "plant": "ltv_nodes.plant",
+}
+DOMAIN_RANGE = (1, 100)
+_EXTRA_NODES: dict = {}  # registered by extra_nodes(): observers started by every run_graph meanwhile
+
+
+@contextmanager
+def extra_nodes(nodes: dict):
+    """Within the block, :func:`run_graph` also starts ``nodes`` (see its ``extra_nodes``); used by
+    ``ltv run --rerun`` to add the Rerun bridge to a run started through :func:`ltv.api.fly`."""
+    saved = dict(_EXTRA_NODES)
+    _EXTRA_NODES.update(nodes)
+    try:
+        yield
+    finally:
+        _EXTRA_NODES.clear()
+        _EXTRA_NODES.update(saved)
+
+
+LOCK_DIR = Path(tempfile.gettempdir()) / "ltv-domains"
+
+
+class DomainLease:
+    """An exclusive ROS_DOMAIN_ID for this run, held by a file lock (released when the run ends)."""
+
+    def __init__(self, preferred: int | None = None):
+        LOCK_DIR.mkdir(parents=True, exist_ok=True)
+        ids = list(range(*DOMAIN_RANGE))
+        random.Random(os.getpid() ^ time.time_ns()).shuffle(ids)
+        if preferred is not None:
+            ids.insert(0, preferred)
+        for domain in ids:
+            fh = open(LOCK_DIR / f"{domain}.lock", "w")
+            try:
+                fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except OSError:
+                fh.close()
+                continue
+            self.domain, self._fh = domain, fh
+            return
+        raise RuntimeError(f"no free ROS_DOMAIN_ID in {DOMAIN_RANGE}")
+
+    def release(self) -> None:
+        try:
+            fcntl.flock(self._fh, fcntl.LOCK_UN)
+        finally:
+            self._fh.close()
+
+
+def ros_environment(domain: int) -> dict:
+    env = dict(os.environ)
+    env["ROS_DOMAIN_ID"] = str(domain)
+    env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    env.pop("ROS_STATIC_PEERS", None)
+    env["FASTRTPS_DEFAULT_PROFILES_FILE"] = os.environ.get("LTV_FASTDDS_PROFILE", str(FASTDDS_PROFILE))
+    env["RMW_IMPLEMENTATION"] = "rmw_fastrtps_cpp"
+    env["PYTHONUNBUFFERED"] = "1"
+    return env
+
+
+def dump_scenario(cfg: dict, path: Path) -> None:
+    """Write the resolved scenario (every key) so that each node loads exactly the same configuration."""
+    data = {k: v for k, v in cfg.items() if k not in ("source",)}
+
+    def plain(v):
+        if isinstance(v, dict):
+            return {k: plain(x) for k, x in v.items()}
+        if isinstance(v, (tuple, list)):
+            return [plain(x) for x in v]
+        return v
+
+    path.write_text(yaml.safe_dump(plain(data), sort_keys=False))
+
+
+@dataclass
+class GraphResult:
+    run_dir: Path
+    domain: int
+    nodes: dict = field(default_factory=dict)  # name -> node-<name>.json content (or None)
+    exit_codes: dict = field(default_factory=dict)
+    failed_node: str | None = None
+    failure: str | None = None
+    interrupted: bool = False
+    wall_time_s: float = 0.0
+
+
+class Monitor:
+    """A passive rclpy node of the orchestrator: reads the truth and GNC status for the progress line.
+
+    Raw subscriptions, values read straight from the CDR bytes; it is not part
+    of the lockstep chain (nothing waits for it)."""
+
+    def __init__(self, domain: int, env: dict):
+        import rclpy
+        from rclpy.context import Context
+        from rclpy.executors import SingleThreadedExecutor
+
+        from ltv_nodes.recorder import array_element_from_cdr
+        from ltv_msgs_py.ros import message_class, qos_profile
+
+        for key in ("ROS_AUTOMATIC_DISCOVERY_RANGE", "FASTRTPS_DEFAULT_PROFILES_FILE", "RMW_IMPLEMENTATION"):
+            os.environ[key] = env[key]
+        os.environ.pop("ROS_STATIC_PEERS", None)
+        self.context = Context()
+        rclpy.init(context=self.context, domain_id=domain)
+        self.node = rclpy.create_node("ltv_orchestrator", context=self.context)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self.info = {"t": 0.0, "x": 0.0, "y": 0.0, "phase": None}
+        el = array_element_from_cdr
+        ix = {n: contract.STATUS.index(n) for n in ("stamp_s", "est_x", "est_y", "phase")}
+
+        def on_status(raw):
+            self.info.update(t=el(raw, ix["stamp_s"]), x=el(raw, ix["est_x"]), y=el(raw, ix["est_y"]),
+                             phase=el(raw, ix["phase"]))
+
+        t = contract.TOPIC["status"]
+        self.node.create_subscription(message_class(t.type), t.name, on_status, qos_profile(), raw=True)
+
+    def spin(self, timeout_s: float) -> None:
+        self.executor.spin_once(timeout_sec=timeout_s)
+
+    def close(self) -> None:
+        import rclpy
+
+        self.executor.shutdown()
+        self.node.destroy_node()
+        rclpy.shutdown(context=self.context)
+
+
+def run_graph(cfg: dict, run_dir: Path, seed: int, mode: str = "lockstep", gnc: str = "builtin",
+              gnc_cmd: str | None = None, disperse: bool = False, gnc_timeout_s: float = 5.0,
+              gnc_wait_s: float = 60.0, progress=None, domain: int | None = None,
+              extra_params: dict | None = None, extra_nodes: dict | None = None) -> GraphResult:
+    """Fly ``cfg`` through the node graph; return what each node reported.
+
+    ``extra_nodes`` (name -> argv list, shell string, or a callable ``f(run_dir)``
+    returning one; default: those registered with :func:`extra_nodes`) are
+    observers, e.g. the Rerun bridge: started first, with the run's
+    environment and a log in ``logs/``; each announces its name on
+    /ltv/sync/ready once its readers are matched and the plant starts the flight
+    only then; their exit does not end the run, and they are stopped last (after
+    the recorder has written node-recorder.json), so they can drain until they
+    hold every message the recorder holds."""
+    extras = dict(_EXTRA_NODES) if extra_nodes is None else dict(extra_nodes)
+    run_dir.mkdir(parents=True, exist_ok=True)
+    logs = run_dir / "logs"
+    logs.mkdir(exist_ok=True)
+    scenario_path = run_dir / "scenario.yaml"
+    dump_scenario(cfg, scenario_path)
+    lease = DomainLease(domain)
+    env = ros_environment(lease.domain)
+    env["LTV_SCENARIO"] = str(scenario_path)
+    env["LTV_RUN_DIR"] = str(run_dir)
+    params = {"scenario": str(scenario_path), "seed": seed, "disperse": disperse, "mode": mode,
+              "run_dir": str(run_dir), "gnc": "builtin" if gnc == "builtin" and not gnc_cmd else "external",
+              "use_sim_time": mode == "lockstep" and os.environ.get("LTV_SIM_TIME", "1") == "1"}
+    plant_params = {"gnc_timeout_s": gnc_timeout_s,
+                    "startup_timeout_s": gnc_wait_s if gnc != "builtin" or gnc_cmd else 120.0}
+    if extras:  # observers announce themselves on /ltv/sync/ready; the plant waits for them
+        plant_params["observers"] = ",".join(extras)
+    plant_params.update(extra_params or {})
+    result = GraphResult(run_dir, lease.domain)
+    procs: dict[str, subprocess.Popen] = {}
+    handles = []
+
+    def start(name: str, argv: list[str] | str, shell: bool = False) -> None:
+        log = open(logs / f"{name}.log", "wb")
+        handles.append(log)
+        procs[name] = subprocess.Popen(argv, env=env, stdout=log, stderr=subprocess.STDOUT, shell=shell,
+                                       start_new_session=True, preexec_fn=_die_with_parent)
+
+    def node_argv(name: str, extra: dict | None = None) -> list[str]:
+        argv = [sys.executable, "-m", NODE_MODULES[name], "--ros-args"]
+        for k, v in {**params, **(extra or {})}.items():
+            argv += ["-p", f"{k}:={_param(v)}"]
+        return argv
+
+    t0 = time.perf_counter()
+    order = ["recorder", "sensors", "rcs"]
+    if gnc == "builtin" and not gnc_cmd:
+        order.append("gnc")
+    try:
+        for name, spec in extras.items():  # observers first: they have discovered the graph when it starts
+            spec = spec(run_dir) if callable(spec) else spec
+            start(name, spec, shell=isinstance(spec, str))
+        for name in order:
+            start(name, node_argv(name))
+        if gnc_cmd:
+            start("gnc_external", gnc_cmd, shell=True)
+        start("plant", node_argv("plant", plant_params))
+        (run_dir / "pids.json").write_text(json.dumps({n: p.pid for n, p in procs.items()}, indent=1))
+        if gnc == "external" and not gnc_cmd and progress is not None:
+            progress(None, f"waiting up to {gnc_wait_s:g} s for an external GNC on {contract.TOPIC['command'].name} "
+                           f"(ROS_DOMAIN_ID={lease.domain}, see docs/interface.md)")
+        monitor = Monitor(lease.domain, env) if progress is not None else None
+        try:
+            _watch(procs, result, progress, monitor, t0, optional=frozenset(extras))
+        finally:
+            if monitor is not None:
+                monitor.close()
+    except KeyboardInterrupt:
+        result.interrupted = True
+    finally:
+        _stop_all(procs, result, last=list(extras))
+        for h in handles:
+            h.close()
+        lease.release()
+    result.wall_time_s = time.perf_counter() - t0
+    for name in NODE_MODULES:
+        path = run_dir / f"node-{name}.json"
+        result.nodes[name] = json.loads(path.read_text()) if path.exists() else None
+    return result
+
+
+def _die_with_parent() -> None:
+    """In the child: receive SIGTERM when the orchestrator dies, so no node outlives its run."""
+    try:
+        import ctypes
+
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
+    except OSError:
+        pass
+
+
+def _param(v) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, str):
+        return shlex.quote(v) if False else v
+    return repr(v)
+
+
+def _watch(procs: dict, result: GraphResult, progress, monitor, t0: float, optional=frozenset()) -> None:
+    plant = procs["plant"]
+    last = 0.0
+    started = None
+    while True:
+        code = plant.poll()
+        if code is not None:
+            result.exit_codes["plant"] = code
+            if code != 0:
+                result.failed_node, result.failure = "plant", f"plant exited with code {code}"
+            return
+        for name, p in procs.items():
+            if name == "plant" or name in optional:
+                continue
+            c = p.poll()
+            if c is not None:
+                result.exit_codes[name] = c
+                result.failed_node = name
+                result.failure = f"node '{name}' exited with code {c} during the flight"
+                return
+        if monitor is not None:
+            monitor.spin(0.05)
+            if time.monotonic() - last > 0.5:
+                last = time.monotonic()
+                info = dict(monitor.info)
+                if info["t"] > 0 and started is None:
+                    started = (time.perf_counter(), info["t"])
+                info["rtf"] = ((info["t"] - started[1]) / (time.perf_counter() - started[0])
+                               if started and time.perf_counter() > started[0] else 0.0)
+                progress(info, None)
+        else:
+            time.sleep(0.05)
+
+
+def _signal(p: subprocess.Popen, sig) -> None:
+    try:
+        os.killpg(p.pid, sig)
+    except ProcessLookupError:
+        pass
+
+
+def _stop_all(procs: dict, result: GraphResult, last=()) -> None:
+    """Stop in order: the plant, then the producers (they flush), then the recorder (drains, closes,
+    writes its counts), then the observers in ``last`` (they drain up to the recorder's counts)."""
+    groups = [["plant"], ["gnc_external", "gnc", "sensors", "rcs"], ["recorder"], list(last)]
+    for group in groups:
+        live = [procs[n] for n in group if n in procs and procs[n].poll() is None]
+        for p in live:
+            _signal(p, signal.SIGINT)
+        deadline = time.monotonic() + 10.0
+        for name in group:
+            p = procs.get(name)
+            if p is None:
+                continue
+            try:
+                p.wait(timeout=max(0.1, deadline - time.monotonic()))
+            except subprocess.TimeoutExpired:
+                _signal(p, signal.SIGKILL)
+                p.wait()
+            result.exit_codes.setdefault(name, p.returncode)

@@ -1,0 +1,75 @@
+"""``--engine ros``: fly a scenario through the node graph and summarise it like the in-process engine."""
+from __future__ import annotations
+
+import math
+import sys
+from pathlib import Path
+
+from ltv_assembly.build import build
+from ltv_engines.inprocess import FlightResult
+from ltv_engines.summary import flight_status, summarise
+from ltv_plant.plant import PlantState, Touchdown
+
+from .orchestrator import GraphResult, run_graph
+
+
+def plant_result_to_flight(node: dict) -> FlightResult:
+    import numpy as np
+
+    td = node.get("touchdown")
+    fuel = node.get("fuel_out_time_s")
+    ps = PlantState(node["t"], tuple(node["x"]), False, True, bool(node["landed"]),
+                    math.nan if fuel is None else fuel,
+                    None if td is None else Touchdown(td["time_s"], tuple(td["state"])))
+    return FlightResult(ps, np.zeros((0, 0)), node["max_accel_mps2"], td["time_s"] if td else node["t"],
+                        node["wall_time_s"], bool(node.get("interrupted")))
+
+
+def summarise_graph(cfg: dict, seed: int, graph: GraphResult, mode: str, gnc: str, disperse: bool) -> dict:
+    """The summary.json of a graph run: the in-process fields plus the graph's own."""
+    system, _ = build(cfg, seed, disperse=disperse)
+    plant = graph.nodes.get("plant")
+    if plant is not None:
+        result = plant_result_to_flight(plant)
+        summary = summarise(cfg, system, result, "ros", seed)
+    else:
+        summary = {"scenario": cfg["name"], "scenario_file": cfg.get("source"), "engine": "ros", "seed": seed,
+                   "status": "aborted", "touchdown": None, "landing_error_m": None, "max_accel_mps2": None,
+                   "fuel_used_kg": None, "sim_time_s": 0.0, "wall_time_s": graph.wall_time_s}
+    if plant is not None and plant.get("failsafe_at_s") is not None:
+        summary["status"] = "gnc_timeout"
+        summary["failsafe_at_s"] = plant["failsafe_at_s"]
+    if graph.failed_node or graph.interrupted or (plant is not None and not plant.get("completed")):
+        summary["status"] = "aborted"
+    summary.update({
+        "mode": mode,
+        "gnc": gnc,
+        "domain_id": graph.domain,
+        "graph_wall_time_s": graph.wall_time_s,
+        "failed_node": graph.failed_node,
+        "failure": graph.failure or (plant or {}).get("abort_reason"),
+        "exit_codes": graph.exit_codes,
+        "rejected_messages": {n: d.get("rejected", {}) for n, d in graph.nodes.items() if d},
+        "recorded_messages": (graph.nodes.get("recorder") or {}).get("messages"),
+        "recording": str(graph.run_dir / "run.mcap"),
+    })
+    timing = {n: d["timing"] for n, d in graph.nodes.items() if d and "timing" in d}
+    if timing:
+        summary["timing"] = timing
+    return summary
+
+
+def progress_printer(stream=sys.stderr):
+    """A progress callback for :func:`run_graph`: sim time, phase, altitude, real-time factor."""
+    from ltv_gnc.guidance import Phase
+
+    def show(info: dict | None, message: str | None) -> None:
+        if message:
+            stream.write(message + "\n")
+        elif info:
+            phase = Phase(int(info["phase"])).name if info.get("phase") is not None else "-"
+            stream.write(f"\r  t={info['t']:7.2f} s  phase={phase:<10s} alt={info['y']:8.2f} m  "
+                         f"x={info['x']:8.2f} m  rtf={info['rtf']:5.1f}x ")
+        stream.flush()
+
+    return show

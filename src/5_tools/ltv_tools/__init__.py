@@ -1,0 +1,1 @@
+"""Tools over runs: recordings, replay, Rerun, campaigns, envelope, figures, report, gates, JUnit."""

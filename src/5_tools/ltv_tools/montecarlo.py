@@ -1,0 +1,727 @@
+"""Monte Carlo campaigns of the trajectory dispersion (paper section 6.3, Tables 13-14, Figures 30-35).
+
+A campaign of ``runs`` members of a scenario, campaign seed ``S``:
+
+* member ``i`` flies with the seed ``member_seed(S, i) = S * 1_000_000 + i`` (so
+  ``runs`` <= 1e6 and S <= 9_223_372_036_853, keeping the seed below 2**63).  That
+  seed gives the member its own random streams (:func:`ltv_assembly.build.generators`:
+  dispersion, sensors, wind), so member i is reproducible alone, by any engine:
+  ``ltv run SCENARIO --seed SEED --disperse --set sensors.enabled=true`` flies it,
+  and ``ltv mc ... --only i`` re-flies it through the ROS graph;
+* the uncertain parameters are drawn by :meth:`ltv_assembly.build.Dispersion.draw` from the
+  scenario's ``dispersion`` section (normal, 1 sigma: Cd 5 %, x_F 5 %, mass 2 %,
+  inertia 2 %), constant during the flight;
+* the sensor noise of 6.3 is on: the campaign sets ``sensors.enabled = true``
+  (uniform, +-1/60 deg attitude, +-0.3 m position, from the scenario's ``sensors``).
+
+Engines: ``batch`` (members flown together by :mod:`ltv_engines.batch`, in chunks of
+``batch_size``, the chunks spread over Dask workers -- a ``LocalCluster`` of
+``workers`` processes, or an existing cluster at ``scheduler``; with one local worker
+the chunks are flown in this process), ``inprocess`` (the same chunks, each member
+flown by the scalar engine :func:`ltv_engines.inprocess.fly`) and ``ros`` (each member flown
+through the node graph by :func:`ltv_engines.orchestrator.run_graph`, ``workers`` graphs
+at a time, each on its own ROS_DOMAIN_ID, its run folder under ``ros/``).  The rows
+do not depend on the engine, the worker count or the batch size (bit-identical).
+
+Outputs in the campaign folder: ``members.csv`` (and ``members.parquet``), one row
+per member -- members that did not land are kept with their status, never dropped --
+``mc_summary.json`` (statistics over the landed members: mean and sample standard
+deviation, ddof = 1, of T, V, X, Z; the failure count), ``mc_table.md`` (Table 13/14
+layout, beside the paper's numbers), ``trajectories.npz`` (decimated t, x, y, z per
+member) and the trajectory-beam figures of Figures 30-35.
+"""
+from __future__ import annotations
+
+import copy
+import csv
+import io
+import json
+import math
+import shutil
+import sys
+import time
+from concurrent.futures import ThreadPoolExecutor, as_completed
+from pathlib import Path
+from typing import Any, Callable, Sequence
+
+import numpy as np
+
+from ltv_assembly.scenario import ScenarioError
+
+SEED_STRIDE = 1_000_000
+MAX_RUNS = SEED_STRIDE
+MAX_CAMPAIGN_SEED = (2 ** 63 - 1 - (SEED_STRIDE - 1)) // SEED_STRIDE
+ENGINES = ("batch", "inprocess", "ros")
+TRAJECTORY_EVERY = 10  # ticks between trajectory samples (0.2 s at 50 Hz)
+PROGRESS_TOPIC = "ltv-mc-progress"
+
+ROW_FIELDS = (
+    "member", "seed", "status", "T_s", "V_mps", "X_m", "Z_m", "landing_error_m", "max_accel_mps2",
+    "vertical_speed_mps", "horizontal_speed_mps", "fuel_used_kg", "sim_time_s",
+    "disp_cd", "disp_focus", "disp_mass", "disp_inertia",
+)
+"""Columns of ``members.csv``: T, V, X, Z are the touchdown time, speed, x and z (empty when no touchdown)."""
+
+PAPER = {
+    "table13": {"table": "Table 13 (case 1, 500 runs)", "T": (88.28, 0.416), "V": (1.053, 0.128),
+                "X": (-0.085, 0.122), "Z": (-0.203, 0.072)},
+    "table14": {"table": "Table 14 (case 2, x_d = 500 m, 500 runs)", "T": (151.47, 1.248), "V": (1.01, 0.008),
+                "X": (499.97, 0.17), "Z": (-0.02, 0.021)},
+}
+PAPER_NOTES = {
+    "table14": "Table 14's mean T = 151.47 s cannot come from constant-speed phases at V = 7 m/s with y_d = 300 m "
+               "and x_d = 500 m (300/7 + 500/7 + 300/7 = 157 s even with no braking); some setting of that "
+               "campaign is not reported (MODEL_NOTES). Our T includes the reference ramps and the stop over x_d.",
+}
+STATS_KEYS = ("T", "V", "X", "Z")
+ROW_KEY = {"T": "T_s", "V": "V_mps", "X": "X_m", "Z": "Z_m"}
+
+
+class CampaignError(ScenarioError):
+    """Bad campaign arguments (exit code 2, nothing written)."""
+
+
+# ----------------------------------------------------------------------------- seeds and configuration
+
+def member_seed(campaign_seed: int, member: int) -> int:
+    """The seed of member ``member`` of the campaign seeded ``campaign_seed``: S * 1_000_000 + i."""
+    return campaign_seed * SEED_STRIDE + member
+
+
+def check_arguments(runs: int, seed: int, workers: int | None = None, batch_size: int | None = None,
+                    only: int | None = None, engine: str = "batch") -> None:
+    """Raise :class:`CampaignError` (a ScenarioError: exit 2) on a bad campaign argument."""
+    if isinstance(runs, bool) or not isinstance(runs, int) or runs < 1:
+        raise CampaignError(f"--runs: {runs!r} is not allowed; expected a whole number from 1 to {MAX_RUNS}")
+    if runs > MAX_RUNS:
+        raise CampaignError(f"--runs: {runs} is out of range; allowed 1 to {MAX_RUNS} (member seeds S*{SEED_STRIDE}+i)")
+    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed <= MAX_CAMPAIGN_SEED:
+        raise CampaignError(f"--seed: {seed!r} is out of range; allowed 0 to {MAX_CAMPAIGN_SEED} "
+                            f"(member seeds S*{SEED_STRIDE}+i must stay below 2**63)")
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
+        raise CampaignError(f"--workers: {workers!r} is not allowed; expected a whole number >= 1")
+    if batch_size is not None and (isinstance(batch_size, bool) or not isinstance(batch_size, int) or batch_size < 1):
+        raise CampaignError(f"--batch-size: {batch_size!r} is not allowed; expected a whole number >= 1")
+    if only is not None and (isinstance(only, bool) or not isinstance(only, int) or not 0 <= only < runs):
+        raise CampaignError(f"--only: member {only!r} is out of range; the campaign has members 0 to {runs - 1} "
+                            f"(--runs {runs})")
+    if engine not in ENGINES:
+        raise CampaignError(f"--engine: {engine!r}; expected one of {', '.join(ENGINES)}")
+
+
+def campaign_config(cfg: dict) -> dict:
+    """The scenario as a campaign flies it: sensor noise of section 6.3 on."""
+    c = copy.deepcopy(cfg)
+    c["sensors"]["enabled"] = True
+    return c
+
+
+def paper_reference(cfg: dict) -> str | None:
+    """'table13' / 'table14' when the scenario is the paper's Monte Carlo case, else None."""
+    m = cfg["mission"]
+    if m["kind"] == "vertical" and m["speed_mps"] == 10.0 and m["altitude_m"] == 400.0:
+        return "table13"
+    if m["kind"] == "horizontal" and m["speed_mps"] == 7.0 and m["altitude_m"] == 300.0 and m["distance_m"] == 500.0:
+        return "table14"
+    return None
+
+
+# ----------------------------------------------------------------------------- one chunk (runs in a worker)
+
+def _row(cfg: dict, system, result, seed: int, member: int, engine: str) -> dict:
+    from ltv_engines.summary import summarise
+
+    s = summarise(cfg, system, result, engine, seed)
+    return _row_from_summary(s, member)
+
+
+def _row_from_summary(s: dict, member: int) -> dict:
+    td = s.get("touchdown") or {}
+    d = s.get("dispersion") or {}
+
+    def num(v):
+        return None if v is None else float(v)
+
+    return {
+        "member": member, "seed": int(s["seed"]), "status": s["status"],
+        "T_s": num(td.get("time_s")), "V_mps": num(td.get("speed_mps")), "X_m": num(td.get("x_m")),
+        "Z_m": num(td.get("z_m")), "landing_error_m": num(s.get("landing_error_m")),
+        "max_accel_mps2": num(s.get("max_accel_mps2")), "vertical_speed_mps": num(td.get("vertical_speed_mps")),
+        "horizontal_speed_mps": num(td.get("horizontal_speed_mps")), "fuel_used_kg": num(s.get("fuel_used_kg")),
+        "sim_time_s": num(s.get("sim_time_s")),
+        "disp_cd": num(d.get("cd")), "disp_focus": num(d.get("focus")), "disp_mass": num(d.get("mass")),
+        "disp_inertia": num(d.get("inertia")),
+    }
+
+
+def _error_row(row: dict, message: str) -> dict:
+    """A member whose numbers stopped being finite (the scalar engine raises): status 'error', no touchdown."""
+    out = dict(row)
+    out["status"] = "error"
+    for k in ("T_s", "V_mps", "X_m", "Z_m", "landing_error_m", "vertical_speed_mps", "horizontal_speed_mps",
+              "max_accel_mps2", "fuel_used_kg", "sim_time_s"):
+        out[k] = None
+    return out
+
+
+def fly_chunk(cfg: dict, campaign_seed: int, members: Sequence[int], engine: str = "batch",
+              trajectory_every: int = TRAJECTORY_EVERY, progress: Callable | None = None,
+              chunk_id: int = 0) -> list[tuple[dict, np.ndarray]]:
+    """Fly ``members`` of the campaign (``cfg`` already a campaign configuration); return (row, trajectory) each.
+
+    ``progress(chunk_id, t_sim)`` is called now and then.  Inside a Dask worker, progress
+    is published on the ``ltv-mc-progress`` topic instead when ``progress`` is None."""
+    from ltv_engines.batch import build_members, fly_batch
+    from ltv_assembly.build import build
+    from ltv_engines.inprocess import HISTORY_FIELDS, fly
+
+    if progress is None:
+        progress = _worker_progress()
+    seeds = [member_seed(campaign_seed, i) for i in members]
+    out = []
+    if engine == "batch":
+        systems, rngs = build_members(cfg, seeds, disperse=True)
+        cb = None if progress is None else (lambda t, active, total: progress(chunk_id, t))
+        results = fly_batch(systems, rngs, trajectory_every=trajectory_every, progress=cb)
+        for sys_, res, seed, i in zip(systems, results, seeds, members):
+            row = _row(cfg, sys_, res.flight_result(), seed, i, "batch")
+            if res.error:
+                row = _error_row(row, res.error)
+            out.append((row, res.trajectory.astype(np.float32)))
+    elif engine == "inprocess":
+        cols = [HISTORY_FIELDS.index(n) for n in ("t", "x", "y", "z")]
+        for seed, i in zip(seeds, members):
+            system, rngs = build(cfg, seed, disperse=True)
+            cb = None if progress is None else (lambda t, x, phase, wall: progress(chunk_id, t))
+            try:
+                res = fly(system, rngs, progress=cb, record_every=trajectory_every)
+            except (ArithmeticError, ValueError) as exc:  # a diverged flight: report it, fly the others on
+                row = _error_row(_row_from_summary({"seed": seed, "status": "error", "dispersion": {
+                    "cd": system.dispersion.cd, "focus": system.dispersion.focus, "mass": system.dispersion.mass,
+                    "inertia": system.dispersion.inertia}}, i), str(exc))
+                out.append((row, np.zeros((0, 4), np.float32)))
+                continue
+            out.append((_row(cfg, system, res, seed, i, "inprocess"), res.history[:, cols].astype(np.float32)))
+    else:
+        raise ValueError(f"fly_chunk: engine {engine!r} (the ros engine runs in the campaign process)")
+    return out
+
+
+def _worker_progress():
+    try:
+        from distributed import get_worker
+
+        worker = get_worker()
+    except (ImportError, ValueError):
+        return None
+    last = [0.0]
+
+    def publish(chunk_id, t):
+        now = time.monotonic()
+        if now - last[0] > 0.5:
+            last[0] = now
+            try:
+                worker.log_event(PROGRESS_TOPIC, {"chunk": chunk_id, "t": float(t)})
+            except Exception:  # progress is best effort
+                pass
+
+    return publish
+
+
+def fly_member_ros(cfg: dict, campaign_seed: int, member: int, run_dir: Path, progress=None) -> tuple[dict, dict]:
+    """Fly one member through the ROS node graph (``run_graph``, disperse=True); return (row, summary)."""
+    from .ros.engine import summarise_graph
+    from .ros.orchestrator import run_graph
+    from ltv_engines.summary import write_atomic
+
+    seed = member_seed(campaign_seed, member)
+    graph = run_graph(cfg, run_dir, seed, disperse=True, progress=progress)
+    summary = summarise_graph(cfg, seed, graph, "lockstep", "builtin", True)
+    summary["campaign"] = {"seed": campaign_seed, "member": member, "seed_rule": SEED_RULE}
+    write_atomic(run_dir / "summary.json", json.dumps(summary, indent=2, default=str) + "\n")
+    return _row_from_summary(summary, member), summary
+
+
+SEED_RULE = f"member i flies with seed = S * {SEED_STRIDE} + i (ltv_tools.montecarlo.member_seed)"
+
+
+# ----------------------------------------------------------------------------- progress
+
+class Progress:
+    """A one-line text progress bar on stderr."""
+
+    def __init__(self, total: int, label: str, stream=sys.stderr, enabled: bool = True):
+        self.total, self.label, self.stream, self.enabled = total, label, stream, enabled
+        self.done = 0
+        self.failed = 0
+        self.flying: dict[int, float] = {}
+        self.t0 = time.perf_counter()
+        self._last = 0.0
+
+    def member_done(self, rows: Sequence[dict]) -> None:
+        self.done += len(rows)
+        self.failed += sum(1 for r in rows if r["status"] != "landed")
+        self.show(force=True)
+
+    def chunk_time(self, chunk: int, t: float | None) -> None:
+        if t is None:
+            self.flying.pop(chunk, None)
+        else:
+            self.flying[chunk] = t
+        self.show()
+
+    def show(self, force: bool = False) -> None:
+        if not self.enabled:
+            return
+        now = time.perf_counter()
+        if not force and now - self._last < 0.25:
+            return
+        self._last = now
+        width = 30
+        filled = int(width * self.done / self.total) if self.total else width
+        elapsed = now - self.t0
+        eta = f", ETA {elapsed * (self.total - self.done) / self.done:5.0f} s" if 0 < self.done < self.total else ""
+        fly = ""
+        if self.flying:
+            ts = sorted(self.flying.values())
+            fly = f", flying t = {ts[0]:.0f}" + (f"-{ts[-1]:.0f}" if len(ts) > 1 else "") + " s"
+        self.stream.write(f"\r  {self.label} [{'#' * filled}{'.' * (width - filled)}] {self.done}/{self.total} "
+                          f"({self.failed} not landed){fly}, {elapsed:5.0f} s{eta}   ")
+        self.stream.flush()
+
+    def close(self) -> None:
+        if self.enabled:
+            self.show(force=True)
+            self.stream.write("\n")
+            self.stream.flush()
+
+
+# ----------------------------------------------------------------------------- the campaign
+
+def chunks_of(runs: int, batch_size: int) -> list[list[int]]:
+    return [list(range(a, min(a + batch_size, runs))) for a in range(0, runs, batch_size)]
+
+
+def default_batch_size(runs: int, workers: int) -> int:
+    """One chunk per worker, at most 256 members (the batch engine's cost per member falls with the batch size)."""
+    return max(1, min(256, math.ceil(runs / max(1, workers))))
+
+
+def connect(scheduler: str | None, workers: int):
+    """A Dask client: to ``scheduler`` when given, else to a new LocalCluster of ``workers`` processes."""
+    try:
+        from distributed import Client, LocalCluster
+    except ImportError as exc:
+        raise CampaignError(f"--scheduler/--workers need dask.distributed ({exc}); pip install 'dask[distributed]'")
+    import logging
+
+    if scheduler:
+        try:
+            return Client(scheduler, timeout=5), None
+        except (OSError, TimeoutError, ValueError) as exc:
+            raise CampaignError(f"--scheduler {scheduler}: cannot connect to a Dask scheduler there ({exc})") from None
+    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0",
+                           silence_logs=logging.ERROR)
+    return Client(cluster), cluster
+
+
+def run_campaign(cfg: dict, runs: int, seed: int, out_dir: str | Path, engine: str = "batch",
+                 workers: int | None = None, batch_size: int | None = None, scheduler: str | None = None,
+                 progress: bool = True, trajectory_every: int = TRAJECTORY_EVERY, plots: bool = True,
+                 print_table: bool = True) -> dict:
+    """Fly the campaign, write its folder, return the ``mc_summary.json`` content.
+
+    ``cfg`` is the scenario (the campaign turns the sensor noise on).  Bad arguments raise
+    :class:`CampaignError` before anything is written."""
+    workers = 1 if workers is None else workers
+    check_arguments(runs, seed, workers, batch_size, None, engine)
+    if scheduler and engine == "ros":
+        raise CampaignError("--scheduler: the ros engine flies its graphs on this machine; use --engine batch")
+    batch_size = batch_size or default_batch_size(runs, workers)
+    ccfg = campaign_config(cfg)
+    out_dir = Path(out_dir)
+    client = cluster = None
+    if engine != "ros" and (scheduler or workers > 1):
+        client, cluster = connect(scheduler, workers)  # before the folder: a bad address leaves nothing behind
+    created = not out_dir.exists()
+    t0 = time.perf_counter()
+    bar = Progress(runs, f"mc {cfg['name']}", enabled=progress)
+    try:
+        out_dir.mkdir(parents=True, exist_ok=True)
+        results: dict[int, tuple[dict, np.ndarray]] = {}
+        if engine == "ros":
+            _run_ros(ccfg, seed, runs, out_dir, workers, results, bar)
+        elif client is None:
+            for cid, members in enumerate(chunks_of(runs, batch_size)):
+                part = fly_chunk(ccfg, seed, members, engine, trajectory_every,
+                                 progress=lambda c, t: bar.chunk_time(c, t), chunk_id=cid)
+                bar.chunk_time(cid, None)
+                _collect(results, part, bar)
+        else:
+            _run_dask(client, ccfg, seed, runs, batch_size, engine, trajectory_every, results, bar)
+    except BaseException:
+        bar.close()
+        if created and out_dir.exists():
+            shutil.rmtree(out_dir, ignore_errors=True)  # an interrupted campaign leaves no half folder
+        raise
+    finally:
+        if client is not None:
+            client.close()
+        if cluster is not None:
+            cluster.close()
+    bar.close()
+    wall = time.perf_counter() - t0
+    rows = [results[i][0] for i in range(runs)]
+    trajectories = [results[i][1] for i in range(runs)]
+    summary = summarise_campaign(cfg, rows, seed=seed, engine=engine, workers=workers, batch_size=batch_size,
+                                 scheduler=scheduler, wall_time_s=wall)
+    write_campaign(out_dir, cfg, summary, rows, trajectories, plots=plots)
+    if print_table:
+        print(table_text(summary))
+    return summary
+
+
+def _collect(results: dict, part, bar: Progress) -> None:
+    for row, traj in part:
+        results[row["member"]] = (row, traj)
+    bar.member_done([r for r, _ in part])
+
+
+def _run_dask(client, cfg, seed, runs, batch_size, engine, trajectory_every, results, bar) -> None:
+    from distributed import as_completed as dask_as_completed
+
+    def on_event(event):
+        try:
+            _, msg = event
+            bar.chunk_time(int(msg["chunk"]), float(msg["t"]))
+        except Exception:
+            pass
+
+    try:
+        client.subscribe_topic(PROGRESS_TOPIC, on_event)
+    except Exception:  # older distributed: no intra-chunk progress
+        pass
+    futures = {}
+    for cid, members in enumerate(chunks_of(runs, batch_size)):
+        fut = client.submit(fly_chunk, cfg, seed, members, engine, trajectory_every, None, cid, pure=False,
+                            key=f"ltv-mc-chunk-{cid}-{time.time_ns()}")
+        futures[fut] = cid
+    for fut in dask_as_completed(list(futures)):
+        part = fut.result()
+        bar.chunk_time(futures[fut], None)
+        _collect(results, part, bar)
+    try:
+        client.unsubscribe_topic(PROGRESS_TOPIC)
+    except Exception:
+        pass
+
+
+def _run_ros(cfg, seed, runs, out_dir, workers, results, bar) -> None:
+    ros_dir = out_dir / "ros"
+
+    def one(i):
+        row, _ = fly_member_ros(cfg, seed, i, ros_dir / f"member-{i:06d}")
+        return row
+
+    with ThreadPoolExecutor(max_workers=workers) as pool:
+        futures = {pool.submit(one, i): i for i in range(runs)}
+        for fut in as_completed(futures):
+            i = futures[fut]
+            row = fut.result()
+            traj = _ros_trajectory(ros_dir / f"member-{i:06d}" / "run.mcap")
+            results[i] = (row, traj)
+            bar.member_done([row])
+
+
+def _ros_trajectory(path: Path) -> np.ndarray:
+    """t, x, y, z of the truth recorded in a member's run.mcap, decimated (empty when it cannot be read)."""
+    try:
+        from ltv_msgs_py import contract
+
+        from ltv_nodes.mcap_log import read_messages
+
+        topic = contract.TOPIC["truth"].name
+        layout = contract.TRUTH
+        idx = [layout.index(n) for n in ("stamp_s", "x", "y", "z")]
+        rows = []
+        for top, _t, msg in read_messages(path, tolerant=True, topics=[topic]):
+            data = list(msg.data)
+            rows.append([data[i] for i in idx])
+        return np.array(rows[::TRAJECTORY_EVERY], dtype=np.float32) if rows else np.zeros((0, 4), np.float32)
+    except Exception:  # the beams are a by-product: a member without a readable recording has none
+        return np.zeros((0, 4), np.float32)
+
+
+# ----------------------------------------------------------------------------- statistics and outputs
+
+def _stats(values: Sequence[float]) -> dict:
+    v = np.asarray(values, dtype=float)
+    if v.size == 0:
+        return {"mean": None, "std": None, "min": None, "max": None, "n": 0}
+    return {"mean": float(v.mean()), "std": float(v.std(ddof=1)) if v.size > 1 else None,
+            "min": float(v.min()), "max": float(v.max()), "n": int(v.size)}
+
+
+def summarise_campaign(cfg: dict, rows: Sequence[dict], seed: int, engine: str, workers: int | None = None,
+                       batch_size: int | None = None, scheduler: str | None = None,
+                       wall_time_s: float | None = None) -> dict:
+    landed = [r for r in rows if r["status"] == "landed"]
+    statuses: dict[str, int] = {}
+    for r in rows:
+        statuses[r["status"]] = statuses.get(r["status"], 0) + 1
+    from ltv_assembly.build import mission
+
+    target = mission(cfg).target
+    ref = paper_reference(cfg)
+    summary: dict[str, Any] = {
+        "scenario": cfg["name"], "scenario_file": cfg.get("source"), "engine": engine, "runs": len(rows),
+        "seed": seed, "seed_rule": SEED_RULE, "workers": workers, "batch_size": batch_size, "scheduler": scheduler,
+        "landed": len(landed), "failures": len(rows) - len(landed), "statuses": statuses,
+        "failed_members": [{"member": r["member"], "seed": r["seed"], "status": r["status"]}
+                           for r in rows if r["status"] != "landed"],
+        "statistics_over": "landed members only (the others are counted in 'failures' and listed in "
+                           "'failed_members')",
+        "std_definition": "sample standard deviation (ddof = 1)",
+    }
+    for key in STATS_KEYS:
+        summary[key] = _stats([r[ROW_KEY[key]] for r in landed])
+    summary["landing_error_m"] = _stats([r["landing_error_m"] for r in landed])
+    summary["max_accel_mps2"] = _stats([r["max_accel_mps2"] for r in landed])
+    summary["target"] = {"x_m": target[0], "z_m": target[1]}
+    if landed:
+        mx, mz = summary["X"]["mean"], summary["Z"]["mean"]
+        summary["mean_landing_point"] = {"x_m": mx, "z_m": mz, "offset_from_target_m": math.hypot(mx - target[0],
+                                                                                                    mz - target[1])}
+    summary["dispersion"] = dict(cfg["dispersion"])
+    summary["sensors"] = {k: v for k, v in cfg["sensors"].items() if k != "enabled"}
+    summary["paper"] = None
+    if ref:
+        p = PAPER[ref]
+        summary["paper"] = {"table": p["table"], **{k: {"mean": p[k][0], "std": p[k][1]} for k in STATS_KEYS}}
+        if ref in PAPER_NOTES:
+            summary["paper"]["note"] = PAPER_NOTES[ref]
+    summary["wall_time_s"] = wall_time_s
+    summary["rows_csv"] = "members.csv"
+    return summary
+
+
+def gate_values(summary: dict) -> dict:
+    """The flat statistics the CI gates see (``--assert 'X.std<=0.3'``)."""
+    v: dict[str, Any] = {"scenario": summary["scenario"], "runs": summary["runs"], "failures": summary["failures"],
+                         "landed": summary["landed"], "wall_time_s": summary.get("wall_time_s")}
+    for key in (*STATS_KEYS, "landing_error_m", "max_accel_mps2"):
+        for stat in ("mean", "std", "min", "max"):
+            v[f"{key}.{stat}"] = summary[key][stat]
+    return v
+
+
+def _fmt_cell(v) -> str:
+    if v is None:
+        return ""
+    if isinstance(v, float):
+        return repr(v)
+    return str(v)
+
+
+def rows_csv(rows: Sequence[dict]) -> str:
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(ROW_FIELDS)
+    for r in rows:
+        w.writerow([_fmt_cell(r[k]) for k in ROW_FIELDS])
+    return buf.getvalue()
+
+
+def read_rows(path: str | Path) -> list[dict]:
+    """Rows of a ``members.csv`` (numbers as floats, empty cells as None)."""
+    out = []
+    with open(path, newline="") as fh:
+        for rec in csv.DictReader(fh):
+            row: dict[str, Any] = {}
+            for k, v in rec.items():
+                if k in ("member", "seed"):
+                    row[k] = int(v)
+                elif k == "status":
+                    row[k] = v
+                else:
+                    row[k] = None if v == "" else float(v)
+            out.append(row)
+    return out
+
+
+def table_markdown(summary: dict) -> str:
+    """The statistics in the layout of Tables 13-14, beside the paper's numbers."""
+    p = summary.get("paper")
+    lines = [f"Landing statistics, {summary['scenario']}: {summary['landed']} of {summary['runs']} members landed "
+             f"({summary['failures']} not landed, excluded from the statistics); seed {summary['seed']}, "
+             f"engine {summary['engine']}.", ""]
+    head = "| | T [s] | V [m/s] | X [m] | Z [m] |"
+    lines += [head, "|---|---|---|---|---|"]
+
+    def cells(stat):
+        out = []
+        for key, d in zip(STATS_KEYS, (2, 3, 3, 3) if stat == "mean" else (3, 3, 3, 3)):
+            v = summary[key][stat]
+            out.append("-" if v is None else f"{v:.{d}f}")
+        return out
+
+    lines.append("| Average (this work) | " + " | ".join(cells("mean")) + " |")
+    if p:
+        lines.append(f"| Average ({p['table'].split(' (')[0]}) | " +
+                     " | ".join(f"{p[k]['mean']}" for k in STATS_KEYS) + " |")
+    lines.append("| Standard deviation (this work) | " + " | ".join(cells("std")) + " |")
+    if p:
+        lines.append(f"| Standard deviation ({p['table'].split(' (')[0]}) | " +
+                     " | ".join(f"{p[k]['std']}" for k in STATS_KEYS) + " |")
+    lines.append("")
+    if "mean_landing_point" in summary:
+        m, t = summary["mean_landing_point"], summary["target"]
+        lines.append(f"Mean landing point ({m['x_m']:.3f}, {m['z_m']:.3f}) m vs target ({t['x_m']:g}, {t['z_m']:g}) m: "
+                     f"{m['offset_from_target_m']:.3f} m off; landing error mean "
+                     f"{summary['landing_error_m']['mean']:.3f} m, max {summary['landing_error_m']['max']:.3f} m.")
+    if p and p.get("note"):
+        lines.append("")
+        lines.append(f"Note: {p['note']}")
+    if summary["failed_members"]:
+        lines.append("")
+        shown = ", ".join(f"{f['member']} ({f['status']})" for f in summary["failed_members"][:20])
+        more = len(summary["failed_members"]) - 20
+        lines.append(f"Members not landed: {shown}" + (f" and {more} more" if more > 0 else "") + ".")
+    return "\n".join(lines) + "\n"
+
+
+def table_text(summary: dict) -> str:
+    return table_markdown(summary)
+
+
+def write_campaign(out_dir: Path, cfg: dict, summary: dict, rows: Sequence[dict], trajectories: Sequence[np.ndarray],
+                   plots: bool = True) -> None:
+    from ltv_engines.summary import write_atomic
+
+    write_atomic(out_dir / "members.csv", rows_csv(rows))
+    try:
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
+        table = pa.table({k: [r[k] for r in rows] for k in ROW_FIELDS})
+        pq.write_table(table, out_dir / "members.parquet")
+        summary["rows_parquet"] = "members.parquet"
+    except ImportError:
+        summary["rows_parquet"] = None
+    lengths = np.array([t.shape[0] for t in trajectories], dtype=np.int64)
+    flat = np.concatenate([t.reshape(-1, 4) for t in trajectories]) if trajectories else np.zeros((0, 4), np.float32)
+    np.savez_compressed(out_dir / "trajectories.npz", data=flat.astype(np.float32), lengths=lengths,
+                        members=np.array([r["member"] for r in rows]), fields=np.array(["t", "x", "y", "z"]))
+    summary["trajectories"] = "trajectories.npz"
+    summary["table_md"] = "mc_table.md"
+    figures = []
+    if plots and any(t.shape[0] for t in trajectories):
+        figures = plot_beams(out_dir, cfg, rows, trajectories)
+    summary["figures"] = figures
+    write_atomic(out_dir / "mc_table.md", table_markdown(summary))
+    write_atomic(out_dir / "mc_summary.json", json.dumps(summary, indent=2, allow_nan=False) + "\n")
+
+
+def load_trajectories(path: str | Path) -> list[np.ndarray]:
+    with np.load(path) as z:
+        data, lengths = z["data"], z["lengths"]
+    bounds = np.concatenate([[0], np.cumsum(lengths)])
+    return [data[bounds[i]:bounds[i + 1]] for i in range(len(lengths))]
+
+
+def detail_windows(cfg: dict) -> dict:
+    """Details A and B of Figures 33-34 (case 2): the two corners of the trajectory in the vertical plane.
+
+    A: the end of the ascent and the start of the horizontal flight, around (0, y_d);
+    B: the stop over x_d and the start of the descent, around (x_d, y_d).  The window
+    spans the reference ramps (V^2 / a) plus margins."""
+    m = cfg["mission"]
+    v, yd, xd = m["speed_mps"], m["altitude_m"], m["distance_m"]
+    av = m["vertical_reference_accel_mps2"] or 1.0
+    ah = m["horizontal_reference_accel_mps2"] or 1.0
+    ramp_y, ramp_x = v * v / (2 * av), v * v / ah
+    return {"A": ((-3.0, ramp_x + 10.0), (yd - ramp_y - 10.0, yd + 3.0)),
+            "B": ((xd - ramp_x - 10.0, xd + 5.0), (yd - ramp_y - 20.0, yd + 3.0))}
+
+
+def plot_beams(out_dir: Path, cfg: dict, rows: Sequence[dict], trajectories: Sequence[np.ndarray]) -> list[str]:
+    """Trajectory beams: lateral view y(x) (Fig. 30/32), top view z(x) (Fig. 31/35), details A/B (Fig. 33/34)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    horizontal = cfg["mission"]["kind"] == "horizontal"
+    name = cfg["name"]
+    figs = {"lateral": "Figure 32" if horizontal else "Figure 30", "top": "Figure 35" if horizontal else "Figure 31"}
+    written = []
+
+    def beam(ax, i_x, i_y, xlim=None, ylim=None):
+        for row, tr in zip(rows, trajectories):
+            if tr.shape[0] == 0:
+                continue
+            ok = row["status"] == "landed"
+            ax.plot(tr[:, i_x], tr[:, i_y], lw=0.4, alpha=0.35 if ok else 0.9, color="tab:blue" if ok else "tab:red")
+        if xlim:
+            ax.set_xlim(*xlim)
+        if ylim:
+            ax.set_ylim(*ylim)
+        ax.grid(True, lw=0.3)
+
+    n_bad = sum(1 for r in rows if r["status"] != "landed")
+    note = f"{len(rows)} runs" + (f", {n_bad} not landed (red)" if n_bad else "")
+    for key, (i_x, i_y, ylabel, title) in {
+        "lateral": (1, 2, "y [m]", "lateral view (vertical plane)"),
+        "top": (1, 3, "z [m]", "top view (horizontal plane)"),
+    }.items():
+        fig, ax = plt.subplots(figsize=(7, 5))
+        beam(ax, i_x, i_y)
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel(ylabel)
+        ax.set_title(f"{name}: trajectory beam, {title} ({figs[key]}); {note}", fontsize=9)
+        path = out_dir / f"beam_{key}.png"
+        fig.tight_layout()
+        fig.savefig(path, dpi=120)
+        plt.close(fig)
+        written.append(path.name)
+    if horizontal:
+        for key, (xlim, ylim) in detail_windows(cfg).items():
+            fig, ax = plt.subplots(figsize=(6, 5))
+            beam(ax, 1, 2, xlim, ylim)
+            ax.set_xlabel("x [m]")
+            ax.set_ylabel("y [m]")
+            num = "Figure 33" if key == "A" else "Figure 34"
+            ax.set_title(f"{name}: lateral view, detail {key} ({num}); {note}", fontsize=9)
+            path = out_dir / f"beam_detail_{key}.png"
+            fig.tight_layout()
+            fig.savefig(path, dpi=120)
+            plt.close(fig)
+            written.append(path.name)
+    return written
+
+
+# ----------------------------------------------------------------------------- --only i
+
+def fly_only(cfg: dict, runs: int, seed: int, member: int, out_dir: Path, progress=None) -> dict:
+    """Re-fly member ``member`` of the campaign through the ROS graph (records run.mcap); return its summary.
+
+    When ``out_dir``'s parent holds the campaign's ``members.csv``, the summary's
+    ``campaign_row`` is that row and ``matches_campaign`` tells whether the touchdown is
+    the same to the last bit."""
+    check_arguments(runs, seed, None, None, member, "ros")
+    ccfg = campaign_config(cfg)
+    row, summary = fly_member_ros(ccfg, seed, member, out_dir, progress=progress)
+    csv_path = out_dir.parent / "members.csv"
+    if csv_path.exists():
+        campaign_rows = {r["member"]: r for r in read_rows(csv_path)}
+        if member in campaign_rows:
+            c = campaign_rows[member]
+            summary["campaign_row"] = c
+            summary["matches_campaign"] = all(
+                (c[k] is None and row[k] is None) or (c[k] is not None and row[k] is not None and c[k] == row[k])
+                for k in ("T_s", "V_mps", "X_m", "Z_m")) and c["status"] == row["status"]
+            from ltv_engines.summary import write_atomic
+
+            write_atomic(out_dir / "summary.json", json.dumps(summary, indent=2, default=str) + "\n")
+    summary["row"] = row
+    return summary

@@ -1,0 +1,421 @@
+"""Public Python API of the LTV SIL: fly one scenario, run a Monte Carlo campaign.
+
+This is what ``ltv run`` itself calls, so a script, a notebook or a test suite
+gets exactly the behaviour of the command line::
+
+    from ltv.api import fly
+
+    r = fly("scenarios/case1.yaml", gnc_cmd="python my_gnc.py", out="runs/ci-case1")
+    print(r.describe())
+    assert r.landed and r.landing_error_m <= 0.5 and r.touchdown_speed_mps <= 2.0
+
+:func:`fly` writes the same run folder as ``ltv run`` (``summary.json``; with
+the ``ros`` engine also ``run.mcap``, ``logs/`` and the node reports; with the
+``inprocess`` engine ``history.csv``) and returns a :class:`FlightResult`.
+:func:`campaign` runs a Monte Carlo campaign through :mod:`ltv_tools.montecarlo`
+and returns a :class:`CampaignResult`.  Bad input (unknown scenario key, value
+out of range, incompatible options) raises :class:`ScenarioError` (a
+``ValueError``) before anything is flown.
+
+Touchdown quantities (``summary.json`` ``touchdown``) are those of the true
+plant state at the interpolated instant of touchdown, in the local frame
+``ltv_local`` (origin at the pad, Y up, X along the launch direction, Z to
+the right):
+
+``landing_error_m``
+    the horizontal distance of the touchdown point from the scenario's
+    landing target, ``sqrt((x - x_d)**2 + (z - z_d)**2)`` where ``(x, z)``
+    is the touchdown position and ``(x_d, z_d)`` the target (``summary.json``
+    ``target``: ``x_d`` = ``mission.distance_m`` for a horizontal mission, 0
+    for a vertical one; ``z_d`` = ``mission.lateral_target_m``).  The
+    altitude does not enter it.  ``None`` when the vehicle never touched down.
+``touchdown_speed_mps``
+    the modulus of the velocity, ``sqrt(vx**2 + vy**2 + vz**2)``; above
+    ``run.crash_speed_mps`` (2 m/s by default) the status is ``crashed``.
+``touchdown_vertical_speed_mps``
+    ``vy`` (negative when descending); ``touchdown_horizontal_speed_mps``
+    is ``sqrt(vx**2 + vz**2)``.
+"""
+from __future__ import annotations
+
+import json
+import math
+import sys
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from ltv_assembly.scenario import ScenarioError, load, merge, validate
+
+__all__ = ["CampaignResult", "FlightResult", "ScenarioError", "campaign", "fly", "load_result", "ENGINES", "MODES"]
+
+ENGINES = ("ros", "inprocess")
+"""Engines of :func:`fly`: ``ros`` (one process per node, the default) and ``inprocess`` (one loop)."""
+MODES = ("lockstep", "realtime")
+FLIGHT_OPTIONS = {
+    "gnc": "builtin",  # 'builtin' or 'external' (wait for a GNC started by someone else)
+    "gnc_timeout_s": 5.0,  # watchdog: failsafe after this many seconds without GNC commands
+    "gnc_wait_s": 60.0,  # how long the plant waits for an external GNC to appear
+    "progress": False,  # True: progress line on stderr; or an engine progress callback
+    "domain": None,  # preferred ROS_DOMAIN_ID (ros engine; a free one is leased otherwise)
+}
+"""The keyword ``**options`` that :func:`fly` accepts, with their defaults."""
+
+SUMMARY_FILE = "summary.json"
+
+
+# -- results --------------------------------------------------------------------
+@dataclass
+class FlightResult:
+    """What one flight produced, read from its ``summary.json``.
+
+    Every touchdown field is ``None`` when the vehicle did not touch down
+    (timeout, aborted run).  ``summary`` is the whole ``summary.json`` dict
+    (the values that ``--assert`` gates evaluate).
+    """
+
+    status: str
+    touchdown_time_s: float | None
+    touchdown_speed_mps: float | None
+    touchdown_vertical_speed_mps: float | None
+    touchdown_horizontal_speed_mps: float | None
+    touchdown_x_m: float | None
+    touchdown_z_m: float | None
+    landing_error_m: float | None
+    max_accel_mps2: float | None
+    fuel_used_kg: float | None
+    sim_time_s: float | None
+    wall_time_s: float | None
+    run_dir: Path
+    recording: Path | None  # run.mcap (ros engine), else None
+    summary: dict = field(repr=False)
+
+    @property
+    def landed(self) -> bool:
+        """True when the flight ended in a touchdown below the crash speed."""
+        return self.status == "landed"
+
+    @property
+    def target(self) -> tuple[float, float] | None:
+        """The landing target (x_d, z_d) of the scenario [m]."""
+        t = self.summary.get("target")
+        return (t["x_m"], t["z_m"]) if t else None
+
+    @property
+    def history(self) -> Path | None:
+        """``history.csv`` of the in-process engine (every tick), else None."""
+        p = self.run_dir / "history.csv"
+        return p if p.exists() else None
+
+    @property
+    def failure(self) -> str | None:
+        """Why a graph run stopped early (a node died, a stall), else None."""
+        return self.summary.get("failure")
+
+    @property
+    def exit_code(self) -> int:
+        """The exit code of ``ltv run`` for this flight: 0 landed, 1 not landed, 130 interrupted."""
+        if self.status == "aborted":
+            interrupted = self.summary.get("failed_node") is None and not self.summary.get("failure")
+            return 130 if interrupted else 1
+        return 0 if self.landed else 1
+
+    @classmethod
+    def from_summary(cls, summary: Mapping[str, Any], run_dir: str | Path) -> "FlightResult":
+        run_dir = Path(run_dir)
+        td = summary.get("touchdown") or {}
+        rec = summary.get("recording")
+        recording = Path(rec) if rec else None
+        if recording is not None and not recording.is_absolute() and not recording.exists():
+            recording = run_dir / recording
+        if recording is not None and not recording.exists():  # a moved run folder: look inside it
+            recording = run_dir / "run.mcap" if (run_dir / "run.mcap").exists() else None
+        return cls(
+            status=summary["status"],
+            touchdown_time_s=td.get("time_s"),
+            touchdown_speed_mps=td.get("speed_mps"),
+            touchdown_vertical_speed_mps=td.get("vertical_speed_mps"),
+            touchdown_horizontal_speed_mps=td.get("horizontal_speed_mps"),
+            touchdown_x_m=td.get("x_m"),
+            touchdown_z_m=td.get("z_m"),
+            landing_error_m=summary.get("landing_error_m"),
+            max_accel_mps2=summary.get("max_accel_mps2"),
+            fuel_used_kg=summary.get("fuel_used_kg"),
+            sim_time_s=summary.get("sim_time_s"),
+            wall_time_s=summary.get("wall_time_s"),
+            run_dir=run_dir,
+            recording=recording,
+            summary=dict(summary),
+        )
+
+    def describe(self) -> str:
+        """A readable multi-line account of the flight (for logs and test reports)."""
+        s = self.summary
+        head = f"{s.get('scenario', '?')}"
+        if s.get("scenario_file"):
+            head += f" ({s['scenario_file']})"
+        extra = ", ".join(f"{k} {s[k]}" for k in ("engine", "mode", "gnc", "seed") if s.get(k) is not None)
+        lines = [f"{head}{', ' + extra if extra else ''}: {self.status}"]
+        if self.failure:
+            lines.append(f"  failure        {self.failure}")
+        if self.touchdown_time_s is not None:
+            lines.append(f"  touchdown      T = {self.touchdown_time_s:.2f} s, V = {self.touchdown_speed_mps:.3f} m/s "
+                         f"(vertical {self.touchdown_vertical_speed_mps:.3f}, horizontal "
+                         f"{self.touchdown_horizontal_speed_mps:.3f} m/s)")
+            tgt = self.target
+            where = f"  position       x = {self.touchdown_x_m:.3f} m, z = {self.touchdown_z_m:.3f} m"
+            if tgt:
+                where += f"; target x = {tgt[0]:.3f} m, z = {tgt[1]:.3f} m"
+            lines.append(where)
+            lines.append(f"  landing error  {_fmt(self.landing_error_m, '.3f')} m")
+        else:
+            lines.append("  touchdown      none")
+        lines.append(f"  max accel      {_fmt(self.max_accel_mps2, '.2f')} m/s^2, fuel used "
+                     f"{_fmt(self.fuel_used_kg, '.2f')} kg")
+        rtf = s.get("real_time_factor")
+        lines.append(f"  time           {_fmt(self.sim_time_s, '.2f')} s simulated in {_fmt(self.wall_time_s, '.2f')} s"
+                     + (f" ({rtf:.1f}x real time)" if rtf else ""))
+        rejected = {n: r for n, r in (s.get("rejected_messages") or {}).items() if r}
+        if rejected:
+            lines.append(f"  rejected       {rejected}")
+        lines.append(f"  run folder     {self.run_dir}")
+        lines.append(f"  recording      {self.recording if self.recording else 'none (no run.mcap)'}")
+        if (self.run_dir / "logs").is_dir():
+            lines.append(f"  node logs      {self.run_dir / 'logs'}")
+        return "\n".join(lines)
+
+
+@dataclass
+class CampaignResult:
+    """What a Monte Carlo campaign produced.
+
+    ``stats`` holds the statistics of the touchdown over the runs: ``T``
+    (touchdown time [s]), ``V`` (touchdown speed [m/s]), ``X`` and ``Z``
+    (touchdown position [m]), each a ``{"mean": ..., "std": ...}`` dict, plus
+    ``failures`` (runs that did not land) and ``runs``.  ``rows`` is the CSV
+    with one row per run; ``summary`` the whole campaign summary dict.
+    """
+
+    stats: dict
+    rows: Path | None
+    summary: dict = field(repr=False)
+    out: Path = Path(".")
+
+    @property
+    def runs(self) -> int | None:
+        return self.stats.get("runs")
+
+    @property
+    def failures(self) -> int | None:
+        return self.stats.get("failures")
+
+    @classmethod
+    def from_summary(cls, summary: Mapping[str, Any], out: str | Path) -> "CampaignResult":
+        out = Path(out)
+        stats = {k: summary[k] for k in ("T", "V", "X", "Z", "failures", "runs") if k in summary}
+        rows = summary.get("rows_csv")
+        rows_path = None
+        if rows:
+            rows_path = Path(rows)
+            if not rows_path.is_absolute() and not rows_path.exists():
+                rows_path = out / rows_path
+        return cls(stats=stats, rows=rows_path, summary=dict(summary), out=out)
+
+    def describe(self) -> str:
+        """A readable multi-line account of the campaign."""
+        lines = [f"campaign {self.summary.get('scenario', '')}: {self.runs} runs, {self.failures} failures".strip()]
+        names = {"T": ("touchdown time", "s"), "V": ("touchdown speed", "m/s"), "X": ("touchdown x", "m"),
+                 "Z": ("touchdown z", "m")}
+        for key, (label, unit) in names.items():
+            st = self.stats.get(key)
+            if isinstance(st, Mapping):
+                lines.append(f"  {key}  {label:<16s} mean {_fmt(st.get('mean'), '.3f')} {unit}, "
+                             f"std {_fmt(st.get('std'), '.3f')} {unit}")
+        lines.append(f"  rows      {self.rows}")
+        lines.append(f"  folder    {self.out}")
+        return "\n".join(lines)
+
+
+def _fmt(v, spec: str) -> str:
+    return "n/a" if v is None or (isinstance(v, float) and math.isnan(v)) else format(v, spec)
+
+
+def load_result(run_dir: str | Path) -> FlightResult:
+    """The :class:`FlightResult` of an existing run folder (reads its ``summary.json``)."""
+    run_dir = Path(run_dir)
+    path = run_dir / SUMMARY_FILE
+    if not path.is_file():
+        raise FileNotFoundError(f"{path}: no summary.json (is {run_dir} a run folder?)")
+    return FlightResult.from_summary(json.loads(path.read_text()), run_dir)
+
+
+# -- configuration --------------------------------------------------------------
+def nest_overrides(overrides: Mapping[str, Any] | Sequence[str] | None) -> dict:
+    """Overrides in any of the accepted forms as the nested mapping that :func:`ltv_assembly.scenario.load` merges.
+
+    Accepted: a nested mapping (``{"mission": {"speed_mps": 12}}``), flat
+    dotted keys (``{"mission.speed_mps": 12}``), or ``--set`` strings
+    (``["mission.speed_mps=12"]``, values parsed as YAML)."""
+    if not overrides:
+        return {}
+    if isinstance(overrides, (str, bytes)):
+        overrides = [overrides]
+    if not isinstance(overrides, Mapping):
+        from .commands.common import parse_set
+
+        return parse_set(list(overrides))
+    out: dict = {}
+    for key, value in overrides.items():
+        if not isinstance(key, str):
+            raise ScenarioError(f"override key {key!r}: expected a string")
+        parts = key.split(".")
+        nested: Any = nest_overrides(value) if isinstance(value, Mapping) else value
+        for part in reversed(parts[1:]):
+            nested = {part: nested}
+        out = merge(out, {parts[0]: nested})
+    return out
+
+
+def resolve_scenario(scenario: str | Path | Mapping[str, Any], overrides=None) -> dict:
+    """The validated configuration of ``scenario`` (a YAML path or a scenario mapping) with ``overrides``."""
+    extra = nest_overrides(overrides)
+    if isinstance(scenario, Mapping):
+        raw = {k: v for k, v in scenario.items() if k != "source"}
+        source = str(scenario.get("source") or "scenario")
+        cfg = validate(merge(raw, extra) if extra else raw, source)
+        cfg["source"] = scenario.get("source")
+        return cfg
+    return load(scenario, extra or None)
+
+
+def _check_seed(seed: int) -> int:
+    if isinstance(seed, bool) or not isinstance(seed, int):
+        raise ScenarioError(f"seed: expected an integer, got {seed!r}")
+    if not 0 <= seed < 2 ** 63:
+        raise ScenarioError(f"--seed: {seed} is out of range; allowed 0 to {2**63 - 1}")
+    return seed
+
+
+# -- flying -----------------------------------------------------------------------
+def _inprocess_progress(t, x, phase, wall):
+    from ltv_gnc.guidance import Phase
+
+    rtf = t / wall if wall > 0 else float("inf")
+    sys.stderr.write(f"\r  t={t:7.2f} s  phase={Phase(int(phase)).name:<10s} alt={x[1]:8.2f} m  "
+                     f"x={x[0]:8.2f} m  rtf={rtf:6.1f}x ")
+    sys.stderr.flush()
+
+
+def fly(scenario: str | Path | Mapping[str, Any], gnc_cmd: str | None = None, seed: int | None = 0,
+        engine: str = "ros", out: str | Path | None = None, mode: str = "lockstep",
+        overrides: Mapping[str, Any] | Sequence[str] | None = None, disperse: bool = False,
+        **options: Any) -> FlightResult:
+    """Fly one scenario and return its :class:`FlightResult` (the run folder is written as by ``ltv run``).
+
+    Parameters
+    ----------
+    scenario:
+        path of a scenario YAML file (``scenarios/case1.yaml``) or a scenario mapping.
+    gnc_cmd:
+        shell command line that starts the flight software under test in place of
+        the built-in GNC (``"python gnc.py"``); it gets the run's ROS environment,
+        ``LTV_SCENARIO`` and ``LTV_RUN_DIR`` (docs/interface.md).  Needs ``engine="ros"``.
+    seed:
+        random seed of the run (sensor noise, wind, dispersion); ``None`` takes the
+        scenario's ``run.seed``.
+    engine:
+        ``"ros"`` (every block its own ROS 2 node process; records ``run.mcap``) or
+        ``"inprocess"`` (all blocks in one loop, built-in GNC only, much faster).
+    out:
+        run folder; default ``runs/<scenario>-<UTC timestamp>/``.
+    mode:
+        ``"lockstep"`` (deterministic, default) or ``"realtime"`` (ros engine).
+    overrides:
+        scenario values to override: ``{"mission": {"speed_mps": 12}}``,
+        ``{"mission.speed_mps": 12}`` or ``["mission.speed_mps=12"]``.
+    disperse:
+        draw the section 6.3 parameter dispersion from the seed.
+    **options:
+        ``gnc`` (``"builtin"`` or ``"external"``: wait for a GNC started elsewhere),
+        ``gnc_timeout_s`` (5), ``gnc_wait_s`` (60), ``progress`` (False; True prints
+        a progress line on stderr), ``domain`` (preferred ROS_DOMAIN_ID).
+
+    Raises :class:`ScenarioError` on bad input, before anything is started.
+    The result is returned whatever the outcome of the flight (crash, timeout,
+    a dead node): check ``result.landed`` / ``result.status``.
+    """
+    unknown = sorted(set(options) - set(FLIGHT_OPTIONS))
+    if unknown:
+        raise TypeError(f"fly() got unexpected option(s) {', '.join(unknown)}; accepted: {', '.join(FLIGHT_OPTIONS)}")
+    opts = {**FLIGHT_OPTIONS, **options}
+    if engine not in ENGINES:
+        raise ScenarioError(f"engine: {engine!r} is not one of {', '.join(ENGINES)}")
+    if mode not in MODES:
+        raise ScenarioError(f"mode: {mode!r} is not one of {', '.join(MODES)}")
+    if opts["gnc"] not in ("builtin", "external"):
+        raise ScenarioError(f"gnc: {opts['gnc']!r} is not one of builtin, external")
+    cfg = resolve_scenario(scenario, overrides)
+    seed = _check_seed(cfg["run"]["seed"] if seed is None else seed)
+    if engine != "ros" and (opts["gnc"] != "builtin" or gnc_cmd or mode != "lockstep"):
+        raise ScenarioError("--gnc, --gnc-cmd and --mode need --engine ros")
+    from ltv_engines.summary import default_run_dir, write_atomic
+
+    run_dir = Path(out) if out else default_run_dir(cfg["name"])
+    progress = opts["progress"]
+    if engine == "inprocess":
+        from ltv_assembly.build import build
+        from ltv_engines.inprocess import fly as fly_system
+        from ltv_engines.summary import summarise, write_outputs
+
+        callback = _inprocess_progress if progress is True else (progress or None)
+        system, rngs = build(cfg, seed, disperse=disperse)
+        result = fly_system(system, rngs, progress=callback, record_every=cfg["run"]["record_every"])
+        if progress is True:
+            sys.stderr.write("\n")
+        summary = summarise(cfg, system, result, engine, seed)
+        write_outputs(run_dir, summary, result)
+    else:
+        from .ros.engine import progress_printer, summarise_graph
+        from .ros.orchestrator import run_graph
+
+        callback = progress_printer() if progress is True else (progress or None)
+        graph = run_graph(cfg, run_dir, seed, mode=mode, gnc=opts["gnc"], gnc_cmd=gnc_cmd, disperse=disperse,
+                          gnc_timeout_s=opts["gnc_timeout_s"], gnc_wait_s=opts["gnc_wait_s"], progress=callback,
+                          domain=opts["domain"])
+        if progress is True:
+            sys.stderr.write("\n")
+        summary = summarise_graph(cfg, seed, graph, mode, "external" if gnc_cmd else opts["gnc"], disperse)
+        write_atomic(run_dir / SUMMARY_FILE, json.dumps(summary, indent=2) + "\n")
+    return FlightResult.from_summary(summary, run_dir)
+
+
+def campaign(scenario: str | Path | Mapping[str, Any], runs: int, seed: int = 0, engine: str = "batch",
+             workers: int | None = None, out: str | Path | None = None,
+             overrides: Mapping[str, Any] | Sequence[str] | None = None, **options: Any) -> CampaignResult:
+    """Run a Monte Carlo campaign of ``runs`` flights of ``scenario`` and return its :class:`CampaignResult`.
+
+    Run ``i`` uses a seed derived from ``seed`` by :mod:`ltv_tools.montecarlo`, with
+    the parameter dispersion and the scenario's sensor noise and wind.
+    ``engine`` and ``workers`` are those of ``ltv mc`` (``"batch"``: vectorised
+    in-process flights); ``out`` is the campaign folder (default
+    ``runs/<scenario>-mc-<UTC timestamp>/``).  Further keyword ``options``
+    (``batch_size``, ``scheduler``, ``progress``) go to
+    :func:`ltv_tools.montecarlo.run_campaign` unchanged.
+    """
+    try:
+        from ltv_tools import montecarlo
+    except ImportError as exc:  # pragma: no cover - depends on the installed version
+        raise RuntimeError(f"ltv_tools.montecarlo is not available ({exc}); campaigns need it") from exc
+    if isinstance(runs, bool) or not isinstance(runs, int) or runs < 1:
+        raise ScenarioError(f"runs: expected a whole number >= 1, got {runs!r}")
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
+        raise ScenarioError(f"workers: expected a whole number >= 1, got {workers!r}")
+    cfg = resolve_scenario(scenario, overrides)
+    seed = _check_seed(seed)
+    from ltv_engines.summary import default_run_dir
+
+    out_dir = Path(out) if out else default_run_dir(f"{cfg['name']}-mc")
+    summary = montecarlo.run_campaign(cfg, runs, seed, out_dir, engine=engine, workers=workers, **options)
+    return CampaignResult.from_summary(summary, out_dir)
+

@@ -1,0 +1,53 @@
+"""``ltv envelope SCENARIO``: flight envelope of section 6.1 (Figures 26-27).
+
+A vertical scenario (scenario 1) gives the maximum altitude as a function of V; a
+horizontal one (scenario 2) the maximum distance as a function of V and H.  See
+:mod:`ltv_tools.envelope` for the procedure, the limits and the braking-altitude rule.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+from ltv_assembly.scenario import load
+
+from .common import EXIT_OK, parse_set
+
+
+def cmd_envelope(args) -> int:
+    from ltv_tools import envelope as env
+    from ltv_engines.summary import default_run_dir
+
+    cfg = load(args.scenario, parse_set(args.set))
+    kind = "altitude" if cfg["mission"]["kind"] == "vertical" else "distance"
+    speeds = env.parse_list(args.speeds, "speeds")
+    altitudes = env.parse_list(args.altitudes, "altitudes") if kind == "distance" else None
+    env._check(cfg, kind, speeds, altitudes, args.candidates, args.rounds, args.workers, args.braking)
+    out = Path(args.out) if args.out else default_run_dir(f"{cfg['name']}-envelope")
+    result = env.run_envelope(cfg, out, speeds, altitudes, candidates=args.candidates, rounds=args.rounds,
+                              braking_rule=args.braking, workers=args.workers, scheduler=args.scheduler,
+                              progress=not args.quiet)
+    print(env.describe(result))
+    print(f"envelope folder: {out}")
+    return EXIT_OK
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("envelope", help="flight envelope: maximum altitude (vertical) or distance (horizontal), 6.1")
+    p.add_argument("scenario", help="scenarios/case1.yaml (altitude vs V) or scenarios/case2.yaml (distance vs V, H)")
+    p.add_argument("--speeds", default="5:25:2", help="V values: list 5,10,15 or range start:stop:step "
+                                                      "(default 5:25:2)")
+    p.add_argument("--altitudes", default="100:500:100",
+                   help="H values of the horizontal flight (horizontal scenario; default 100:500:100)")
+    p.add_argument("--candidates", type=int, default=8, help="flights per point and round (default 8)")
+    p.add_argument("--rounds", type=int, default=3, help="rounds of the k-section search (default 3)")
+    p.add_argument("--braking", default="fixed", metavar="RULE",
+                   help="braking altitude y_f: fixed = the scenario's (default; the shaped braking ramp already "
+                        "starts (V^2-1)/(2 a_v) above it); scaled = max(y_f0, 13 (V/10)^2) m; "
+                        "decel:A = max(y_f0, (V^2 - 1)/(2 A)) m; best = every point with fixed, decel:20 and "
+                        "scaled, the best kept")
+    p.add_argument("--workers", type=int, default=1, help="Dask worker processes (default 1: in this process)")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="an existing Dask scheduler")
+    p.add_argument("--out", help="output folder (default runs/<scenario>-envelope-<timestamp>/)")
+    p.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE", help="override a scenario value")
+    p.add_argument("--quiet", action="store_true", help="no progress line")
+    p.set_defaults(func=cmd_envelope)

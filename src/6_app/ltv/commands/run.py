@@ -1,0 +1,93 @@
+"""``ltv run SCENARIO``: fly one scenario and write its run folder."""
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from ltv_assembly.scenario import ScenarioError, load
+
+from .common import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK, parse_set
+
+
+def _progress(t, x, phase, wall):
+    from ltv_gnc.guidance import Phase
+
+    rtf = t / wall if wall > 0 else float("inf")
+    sys.stderr.write(f"\r  t={t:7.2f} s  phase={Phase(int(phase)).name:<10s} alt={x[1]:8.2f} m  "
+                     f"x={x[0]:8.2f} m  rtf={rtf:6.1f}x ")
+    sys.stderr.flush()
+
+
+def cmd_run(args) -> int:
+    from ltv.api import fly
+    from ltv_tools.gates import apply_gates, unknown_paths
+
+    assertions = getattr(args, "assertions", None) or []
+    bad = unknown_paths(assertions)  # a typo in a gate costs no flight
+    if bad:
+        for message in bad:
+            print(f"error: {message}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    from ltv_tools.rerun_bridge import rerun_live
+
+    with rerun_live(args) as live:  # --rerun / --serve: a Rerun bridge node joins the graph
+        result = fly(args.scenario, gnc_cmd=args.gnc_cmd, seed=args.seed, engine=args.engine, out=args.out,
+                     mode=args.mode, overrides=parse_set(args.set), disperse=args.disperse, gnc=args.gnc,
+                     gnc_timeout_s=args.gnc_timeout, gnc_wait_s=args.gnc_wait, progress=not args.quiet)
+    summary, run_dir = result.summary, result.run_dir
+    if args.engine == "ros" and summary.get("failure"):
+        print(f"error: {summary['failure']} (logs in {run_dir / 'logs'})", file=sys.stderr)
+    print(summary_line(summary))
+    print(f"run folder: {run_dir}")
+    code = result.exit_code
+    if assertions or getattr(args, "junit", None):
+        gates = apply_gates(args, summary, "ltv.run")
+        if assertions and code != EXIT_INTERRUPTED:
+            code = gates
+    live.finish(run_dir)  # tells where the .rrd is; with --serve keeps the viewer up until Ctrl-C
+    return code
+
+
+def summary_line(summary: dict) -> str:
+    td = summary["touchdown"]
+    line = f"{summary['status']}: "
+    if td:
+        line += (f"T={td['time_s']:.2f} s  V={td['speed_mps']:.3f} m/s  X={td['x_m']:.3f} m  Z={td['z_m']:.3f} m  "
+                 f"landing error {summary['landing_error_m']:.3f} m  ")
+    if summary.get("max_accel_mps2") is not None:
+        line += f"max accel {summary['max_accel_mps2']:.2f} m/s^2  "
+    if summary.get("real_time_factor"):
+        line += f"({summary['real_time_factor']:.1f}x real time)"
+    return line
+
+
+def add_parser(sub) -> None:
+    r = sub.add_parser("run", help="fly a scenario")
+    r.add_argument("scenario", help="scenario YAML file, e.g. scenarios/case1.yaml")
+    r.add_argument("--engine", default="ros", choices=["inprocess", "ros"],
+                   help="ros: every block its own ROS 2 node process (default); inprocess: all blocks in one loop")
+    r.add_argument("--mode", default="lockstep", choices=["lockstep", "realtime"],
+                   help="ros engine: lockstep (deterministic, default) or realtime (wall-clock timers)")
+    r.add_argument("--gnc", default="builtin", choices=["builtin", "external"],
+                   help="external: start everything but the GNC and wait for one on the contract topics")
+    r.add_argument("--gnc-cmd", metavar="COMMAND", help="launch COMMAND (a shell command line) as the GNC")
+    r.add_argument("--gnc-timeout", type=float, default=5.0, metavar="S",
+                   help="watchdog: failsafe after S seconds without GNC commands (default 5)")
+    r.add_argument("--gnc-wait", type=float, default=60.0, metavar="S",
+                   help="how long to wait for an external GNC to appear (default 60)")
+    r.add_argument("--out", help="run folder (default runs/<scenario>-<timestamp>/)")
+    r.add_argument("--seed", type=int, help="random seed (default: the scenario's run.seed)")
+    r.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE", help="override a scenario value")
+    r.add_argument("--disperse", action="store_true", help="draw the section 6.3 parameter dispersion from the seed")
+    r.add_argument("--quiet", action="store_true", help="no progress line")
+    r.add_argument("--rerun", nargs="?", const="", metavar="OUT.rrd",
+                   help="ros engine: record a Rerun visualisation live (default RUN_DIR/run.rrd; "
+                        "give the option after SCENARIO)")
+    r.add_argument("--serve", action="store_true",
+                   help="with --rerun: serve Rerun's web viewer on 127.0.0.1 during (and after) the flight")
+    r.add_argument("--web-port", type=int, default=0, metavar="PORT",
+                   help="web viewer port for --serve (default: a free one)")
+    from ltv_tools.gates import add_gate_arguments
+
+    add_gate_arguments(r)
+    r.set_defaults(func=cmd_run)

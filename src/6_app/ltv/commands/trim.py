@@ -1,0 +1,48 @@
+"""``ltv trim SCENARIO``: the base movement (40)-(42) along a scenario."""
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+from ltv_assembly.scenario import load
+
+from .common import EXIT_OK, parse_set
+
+
+def cmd_trim(args) -> int:
+    from ltv_assembly.build import mission, nominal_model
+    from ltv_gnc.trim import solve_trim
+
+    cfg = load(args.scenario, parse_set(args.set))
+    model, ms = nominal_model(cfg), mission(cfg)
+    veh = model.vehicle
+    points = [("ascent", 0.0, ms.speed_mps), ("descent", 0.0, -ms.speed_mps), ("braking", 0.0, -ms.braking_speed_mps)]
+    if ms.kind == "horizontal":
+        points.insert(1, ("horizontal", ms.speed_mps, 0.0))
+    masses = [veh.mass_initial_kg - f * veh.propellant_kg for f in (0.0, 0.25, 0.5, 0.75, 1.0)]
+    print(f"# base movement (40)-(42) for {cfg['name']}: altitude {ms.altitude_m:g} m")
+    print(f"{'evolution':<11s}{'Vx':>6s}{'Vy':>6s}{'mass':>8s}{'q3':>11s}{'theta_deg':>11s}"
+          f"{'delta_T=u_T0':>14s}{'delta_n=u_n0_deg':>18s}")
+    rows = []
+    for name, vx, vy in points:
+        for m in masses:
+            tr = solve_trim(model, vx, vy, ms.altitude_m, m)
+            rows.append({"evolution": name, "vx": vx, "vy": vy, "mass_kg": m, "q3": tr.q3, "pitch_deg":
+                         math.degrees(tr.pitch_rad), "throttle": tr.throttle, "gimbal_n_deg": math.degrees(tr.gimbal_n_rad),
+                         "converged": tr.converged})
+            print(f"{name:<11s}{vx:6.1f}{vy:6.1f}{m:8.1f}{tr.q3:11.6f}{math.degrees(tr.pitch_rad):11.4f}"
+                  f"{tr.throttle:14.5f}{math.degrees(tr.gimbal_n_rad):18.5f}")
+    if args.json:
+        Path(args.json).write_text(json.dumps(rows, indent=2) + "\n")
+    return EXIT_OK
+
+
+
+
+def add_parser(sub) -> None:
+    t = sub.add_parser("trim", help="print the base movement (40)-(42) along a scenario")
+    t.add_argument("scenario")
+    t.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE")
+    t.add_argument("--json", help="also write the table as JSON")
+    t.set_defaults(func=cmd_trim)

@@ -1,0 +1,58 @@
+"""Moving code between layers (issue 13) changed no number: case 1, case 2 (in-process engine) and a
+20-member batch campaign of case 1 give, to the last bit, the touchdown, the final state and the
+campaign rows recorded before the move (tests/data/golden_before_layering.json, float.hex).
+
+The other tests show that every engine agrees with the in-process one bit for bit, so these
+numbers pin all engines.  A deliberate change of the physics or the GNC must regenerate the file
+(run this module as a script: ``python tests/test_bit_identity.py > tests/data/...``) and say so."""
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+GOLDEN = ROOT / "tests" / "data" / "golden_before_layering.json"
+
+
+def _hexes(a) -> list[str]:
+    return [float(v).hex() for v in np.asarray(a, dtype=float).ravel()]
+
+
+def flight_numbers(name: str) -> dict:
+    from ltv_assembly.build import build
+    from ltv_assembly.scenario import load
+    from ltv_engines.inprocess import fly
+
+    system, rngs = build(load(ROOT / "scenarios" / f"{name}.yaml"), 0)
+    r = fly(system, rngs)
+    td = r.plant_state.touchdown
+    return {"touchdown": _hexes([td.time_s, *td.state]) if td else None, "final_x": _hexes(r.plant_state.x),
+            "max_acc": float(r.max_accel_mps2).hex()}
+
+
+def campaign_rows(runs: int = 20, seed: int = 1) -> list[dict]:
+    from ltv_assembly.scenario import load
+    from ltv_tools.montecarlo import campaign_config, fly_chunk
+
+    rows = fly_chunk(campaign_config(load(ROOT / "scenarios" / "case1.yaml")), seed, list(range(runs)), engine="batch")
+    return [{k: (float(v).hex() if isinstance(v, float) else v) for k, v in row.items()} for row, _ in rows]
+
+
+def test_case1_unchanged():
+    assert flight_numbers("case1") == json.loads(GOLDEN.read_text())["case1"]
+
+
+def test_case2_unchanged():
+    assert flight_numbers("case2") == json.loads(GOLDEN.read_text())["case2"]
+
+
+def test_campaign_of_20_unchanged():
+    assert campaign_rows() == json.loads(GOLDEN.read_text())["mc20"]
+
+
+if __name__ == "__main__":
+    json.dump({"case1": flight_numbers("case1"), "case2": flight_numbers("case2"), "mc20": campaign_rows()},
+              sys.stdout, indent=1, sort_keys=True)
