@@ -5,9 +5,9 @@ random generators per member, exactly as a single run gets them).  :func:`stack`
 merges them into one ``System`` whose per-member numbers -- the dispersed vehicle
 parameters, and for the envelope sweeps the mission's speed, altitude, distance,
 braking altitude -- are (N,) arrays, and :func:`fly_batch` runs the loop of
-:func:`ltv_engines.inprocess.fly` on states whose leaves are (N,) arrays: the same blocks in the
-same order at the same rates (plant output -> wind -> sensors -> GNC -> RCS -> plant
-step).  There is no second copy of the physics or of the guidance law: ``Plant.step``,
+that :func:`ltv_engines.inprocess.fly` runs, :func:`ltv_engines.tick.step_blocks`, on states whose
+leaves are (N,) arrays: the same blocks in the same order at the same rates (plant output
+-> wind -> sensors -> GNC -> RCS -> plant step).  There is no second copy of the physics or of the guidance law: ``Plant.step``,
 ``Navigator.step``, ``Guidance.step`` (phase manager, reference shaping, the Newton
 trim solve, the law (18)-(21)), the sensors, the wind and the PWPF are written with
 :mod:`ltv_plant.ops` and evaluate on floats or on member arrays.  The sensor and wind
@@ -35,14 +35,12 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
-from ltv_plant.block import ticks_per_period
-from ltv_plant.dynamics import IDX, Controls
-from ltv_plant.environment import WindInputs
 from ltv_plant.plant import PlantState, Touchdown
-from ltv_plant.sensors import SensorTruth
 
 from ltv_assembly.build import System, build
-from .inprocess import FlightResult, truth_estimate
+
+from .inprocess import FlightResult
+from .tick import Held, Schedule, initial_controls, step_blocks
 
 TRAJECTORY_FIELDS = ("t", "x", "y", "z")
 
@@ -212,38 +210,34 @@ def fly_batch(systems: Sequence[System], rngs: Sequence[dict], trajectory_every:
     if len(rngs) != n_total:
         raise ValueError("one generator set per member")
     system = stack(systems)
-    plant, wind, sensors, gnc, rcs = system.plant, system.wind, system.sensors, system.gnc, system.rcs
-    base = plant.period_s
-    n_wind, n_sens = ticks_per_period(wind, base), ticks_per_period(sensors, base)
-    n_gnc, n_rcs = ticks_per_period(gnc, base), ticks_per_period(rcs, base)
-    truth_fed = system.navigation_mode == "truth"
+    base = system.plant.period_s
+    schedule = Schedule.of(system)
     members = np.arange(n_total)
     rng_sens = [r["sensors"] for r in rngs]
     rng_wind = [r["wind"] for r in rngs]
 
+    def drop(keep, ps, out, held, controls, max_acc, system, members, rng_sens, rng_wind):
+        """Keep only the members at positions ``keep`` (they never interact: the others' bits are unchanged)."""
+        ps, out, held_t, controls, max_acc = _take((ps, out, held.as_tuple(), controls, max_acc), keep)
+        idx = keep.tolist()
+        return (ps, out, Held.from_tuple(held_t), controls, max_acc, _subset_system(system, keep), members[keep],
+                [rng_sens[j] for j in idx], [rng_wind[j] for j in idx])
+
     with np.errstate(all="ignore"):  # members that crash may produce inf/nan; they never touch the others
-        ps = plant.initial_state(members=n_total)
-        ws, gs, rs = wind.initial_batch_state(n_total), gnc.initial_batch_state(n_total), rcs.initial_state(n_total)
-        controls = Controls(ps.x[IDX["throttle"]], 0.0, 0.0, 0.0)
-        out = plant.output(ps, controls)
-        wind_out = readings = cmd = est = rcs_out = None
+        ps = system.plant.initial_state(members=n_total)
+        held = Held(wind_state=system.wind.initial_batch_state(n_total),
+                    gnc_state=system.gnc.initial_batch_state(n_total), rcs_state=system.rcs.initial_state(n_total))
+        controls = initial_controls(ps.x)
+        out = system.plant.output(ps, controls)
         max_acc = np.zeros(n_total)
         results: list[MemberResult | None] = [None] * n_total
         traj_rows: list[tuple] = []
         k = 0
         while True:
             t = k * base
-            x = out.x
-            if k % n_wind == 0:
-                vrx, vry, vrz = x[3] - controls.wind_x, x[4] - controls.wind_y, x[5] - controls.wind_z
-                ws, wind_out = wind.step(t, ws, WindInputs(x[1], np.sqrt(vrx * vrx + vry * vry + vrz * vrz)), rng_wind)
-            if k % n_sens == 0:
-                _, readings = sensors.step(t, None, SensorTruth(x[0:3], x[6:10], x[10:13], out.specific_force_body),
-                                           rng_sens)
-            if k % n_gnc == 0:
-                gs, gnc_out = gnc.step(t, gs, readings, truth=truth_estimate(x) if truth_fed else None)
-                cmd, est = gnc_out.command, gnc_out.estimate
-            if k % n_gnc == 0:
+            controls = step_blocks(system, schedule, held, k, t, out, controls, rng_wind, rng_sens, np.sqrt)
+            cmd = held.command
+            if k % schedule.gnc == 0:
                 bad = ~(np.isfinite(cmd.roll_cmd) & np.isfinite(cmd.throttle_cmd) & np.isfinite(cmd.gimbal_n_cmd)
                         & np.isfinite(cmd.gimbal_m_cmd))
                 if bad.any():  # a diverged member: report it, fly the others on
@@ -253,19 +247,10 @@ def fly_batch(systems: Sequence[System], rngs: Sequence[dict], trajectory_every:
                                                                 np.zeros((0, 4)), f"non-finite GNC command at t = {t:g} s")
                     if bad.all():
                         break
-                    keep = np.flatnonzero(~bad)
-                    members, rng_sens, rng_wind = members[keep], [rng_sens[j] for j in keep.tolist()], \
-                        [rng_wind[j] for j in keep.tolist()]
-                    ps, out, ws, wind_out, readings, gs, cmd, est, rs, rcs_out, controls, max_acc = _take(
-                        (ps, out, ws, wind_out, readings, gs, cmd, est, rs, rcs_out, controls, max_acc), keep)
-                    system = _subset_system(system, keep)
-                    plant, gnc = system.plant, system.gnc
-                    x = out.x
-            if k % n_rcs == 0:
-                rs, rcs_out = rcs.step(t, rs, cmd.roll_cmd)
-            w = wind_out.velocity_local_mps
-            controls = Controls(cmd.throttle_cmd, cmd.gimbal_n_cmd, cmd.gimbal_m_cmd, rcs_out.roll_deflection,
-                                w[0], w[1], w[2])
+                    ps, out, held, controls, max_acc, system, members, rng_sens, rng_wind = drop(
+                        np.flatnonzero(~bad), ps, out, held, controls, max_acc, system, members, rng_sens, rng_wind)
+                    cmd = held.command
+            x = out.x
             acc = out.accel_local
             a = np.sqrt(acc[0] * acc[0] + acc[1] * acc[1] + acc[2] * acc[2])
             max_acc = np.where(a > max_acc, a, max_acc)
@@ -282,15 +267,9 @@ def fly_batch(systems: Sequence[System], rngs: Sequence[dict], trajectory_every:
                                                             np.zeros((0, 4)))
                 if stop.all():
                     break
-                keep = np.flatnonzero(~stop)
-                members = members[keep]
-                rng_sens = [rng_sens[j] for j in keep.tolist()]
-                rng_wind = [rng_wind[j] for j in keep.tolist()]
-                ps, out, ws, wind_out, readings, gs, cmd, est, rs, rcs_out, controls, max_acc = _take(
-                    (ps, out, ws, wind_out, readings, gs, cmd, est, rs, rcs_out, controls, max_acc), keep)
-                system = _subset_system(system, keep)
-                plant, gnc = system.plant, system.gnc
-            ps, out = plant.step(t, ps, controls)
+                ps, out, held, controls, max_acc, system, members, rng_sens, rng_wind = drop(
+                    np.flatnonzero(~stop), ps, out, held, controls, max_acc, system, members, rng_sens, rng_wind)
+            ps, out = system.plant.step(t, ps, controls)
             k += 1
     _attach_trajectories(results, traj_rows, n_total)
     return results  # type: ignore[return-value]

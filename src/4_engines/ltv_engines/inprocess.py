@@ -1,10 +1,8 @@
 """In-process engine: the blocks of :mod:`ltv_assembly.build`, composed in one loop.
 
-Order within a base tick at time t_k (the ROS graph uses the same order and
-rates): the plant's output at t_k -> wind -> sensors -> GNC -> RCS -> the plant
-steps from t_k to t_{k+1} with the commands, thruster states and wind held.
-A block whose period spans n ticks runs on ticks k = 0, n, 2n, ... and its
-outputs are held in between.
+Order and rates within a base tick: :mod:`ltv_engines.tick` (the plant's output
+at t_k -> wind -> sensors -> GNC -> RCS -> the plant steps from t_k to t_{k+1}
+with the commands, thruster states and wind held), shared with the batch engine.
 """
 from __future__ import annotations
 
@@ -15,13 +13,11 @@ from typing import Callable
 
 import numpy as np
 
-from ltv_gnc.navigation import NavEstimate
-from ltv_plant.block import ticks_per_period
-from ltv_plant.dynamics import IDX, STATE_FIELDS, Controls
-from ltv_plant.environment import WindInputs
-from ltv_plant.sensors import SensorTruth
+from ltv_plant.dynamics import STATE_FIELDS
 
 from ltv_assembly.build import System
+
+from .tick import Held, Schedule, initial_controls, step_blocks, truth_estimate  # noqa: F401 (re-exported)
 
 HISTORY_FIELDS = (
     "t",
@@ -49,25 +45,19 @@ class FlightResult:
     final_phase: int = 0
 
 
-def truth_estimate(x) -> NavEstimate:
-    return NavEstimate(x[0:3], x[3:6], x[6:10], x[10:13])
-
-
 def fly(system: System, rngs: dict, progress: Callable | None = None, record_every: int = 1) -> FlightResult:
-    """Fly ``system`` to touchdown, timeout or Ctrl-C."""
-    plant, wind, sensors, gnc, rcs = system.plant, system.wind, system.sensors, system.gnc, system.rcs
+    """Fly ``system`` to touchdown, timeout or Ctrl-C (the blocks in the order of :mod:`ltv_engines.tick`)."""
+    plant = system.plant
     base = plant.period_s
-    n_wind, n_sens = ticks_per_period(wind, base), ticks_per_period(sensors, base)
-    n_gnc, n_rcs = ticks_per_period(gnc, base), ticks_per_period(rcs, base)
-    truth_fed = system.navigation_mode == "truth"
+    schedule = Schedule.of(system)
     rng_sens, rng_wind = rngs["sensors"], rngs["wind"]
 
     ps = plant.initial_state()
-    ws, gs, rs = wind.initial_state(), gnc.initial_state(), rcs.initial_state()
-    x0 = ps.x
-    controls = Controls(x0[IDX["throttle"]], 0.0, 0.0, 0.0)
+    held = Held(wind_state=system.wind.initial_state(), gnc_state=system.gnc.initial_state(),
+                rcs_state=system.rcs.initial_state())
+    controls = initial_controls(ps.x)
     out = plant.output(ps, controls)
-    wind_out = readings = cmd = rcs_out = None
+    cmd = None
     rows = []
     max_acc = 0.0
     k = 0
@@ -77,20 +67,9 @@ def fly(system: System, rngs: dict, progress: Callable | None = None, record_eve
         while True:
             t = k * base
             x = out.x
-            if k % n_wind == 0:
-                vrx, vry, vrz = x[3] - controls.wind_x, x[4] - controls.wind_y, x[5] - controls.wind_z
-                ws, wind_out = wind.step(t, ws, WindInputs(x[1], math.sqrt(vrx * vrx + vry * vry + vrz * vrz)), rng_wind)
-            if k % n_sens == 0:
-                _, readings = sensors.step(t, None, SensorTruth(x[0:3], x[6:10], x[10:13], out.specific_force_body),
-                                           rng_sens)
-            if k % n_gnc == 0:
-                gs, gnc_out = gnc.step(t, gs, readings, truth=truth_estimate(x) if truth_fed else None)
-                cmd, est = gnc_out.command, gnc_out.estimate
-            if k % n_rcs == 0:
-                rs, rcs_out = rcs.step(t, rs, cmd.roll_cmd)
-            w = wind_out.velocity_local_mps
-            controls = Controls(cmd.throttle_cmd, cmd.gimbal_n_cmd, cmd.gimbal_m_cmd, rcs_out.roll_deflection,
-                                w[0], w[1], w[2])
+            controls = step_blocks(system, schedule, held, k, t, out, controls, rng_wind, rng_sens, math.sqrt)
+            cmd, readings, est, rcs_out = held.command, held.readings, held.estimate, held.rcs_out
+            w = held.wind_out.velocity_local_mps
             acc = out.accel_local
             a = math.sqrt(acc[0] * acc[0] + acc[1] * acc[1] + acc[2] * acc[2])
             if a > max_acc:

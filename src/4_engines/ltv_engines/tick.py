@@ -1,0 +1,104 @@
+"""The one tick of the blocks: the order and the rates in which every engine composes them.
+
+At base tick k (time t_k = k * plant period), with the plant's output at t_k:
+
+1. wind (:class:`ltv_plant.environment.WindBlock`), on the relative airspeed of the wind applied
+   over the last step (Dryden turbulence, section 2.5);
+2. sensors (:class:`ltv_plant.sensors.SensorBlock`, section 6.3 noise);
+3. GNC (:class:`ltv_gnc.gnc.Gnc`: navigation, guidance (17), control (18)-(21));
+4. RCS (:class:`ltv_rcs.pwpf.PwpfBlock`, PWPF (29)-(33));
+5. the controls the plant integrates from t_k to t_{k+1} (commands, roll deflection and wind
+   held over the step).
+
+A block whose period spans n base ticks runs on ticks k = 0, n, 2n, ... and its outputs are
+held in between.  The in-process loop (:mod:`ltv_engines.inprocess`) calls :func:`step_blocks`
+on floats and the batch engine (:mod:`ltv_engines.batch`) on (N,) member arrays (``sqrt`` is
+:func:`math.sqrt` or :func:`numpy.sqrt`, both correctly rounded, so the two agree bit for bit);
+the ROS graph runs the same blocks in its nodes, in the same order, paced by the plant.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Callable
+
+from ltv_gnc.navigation import NavEstimate
+from ltv_plant.block import ticks_per_period
+from ltv_plant.dynamics import IDX, Controls
+from ltv_plant.environment import WindInputs
+from ltv_plant.sensors import SensorTruth
+
+
+def truth_estimate(x) -> NavEstimate:
+    """The navigation estimate of a truth-fed GNC (``navigation.mode: truth``)."""
+    return NavEstimate(x[0:3], x[3:6], x[6:10], x[10:13])
+
+
+@dataclass(frozen=True)
+class Schedule:
+    """How many base (plant) ticks each block's period spans."""
+
+    wind: int
+    sensors: int
+    gnc: int
+    rcs: int
+
+    @classmethod
+    def of(cls, system) -> "Schedule":
+        base = system.plant.period_s
+        return cls(ticks_per_period(system.wind, base), ticks_per_period(system.sensors, base),
+                   ticks_per_period(system.gnc, base), ticks_per_period(system.rcs, base))
+
+
+@dataclass
+class Held:
+    """The blocks' states and their latest outputs, held between the ticks on which they run."""
+
+    wind_state: Any = None
+    wind_out: Any = None
+    readings: Any = None
+    gnc_state: Any = None
+    command: Any = None
+    estimate: Any = None
+    rcs_state: Any = None
+    rcs_out: Any = None
+
+    FIELDS = ("wind_state", "wind_out", "readings", "gnc_state", "command", "estimate", "rcs_state", "rcs_out")
+
+    def as_tuple(self) -> tuple:
+        return tuple(getattr(self, f) for f in self.FIELDS)
+
+    @classmethod
+    def from_tuple(cls, values) -> "Held":
+        return cls(*values)
+
+
+def initial_controls(x0) -> Controls:
+    """The controls before the first tick: the throttle state, gimbals and roll at zero, no wind."""
+    return Controls(x0[IDX["throttle"]], 0.0, 0.0, 0.0)
+
+
+def step_blocks(system, schedule: Schedule, held: Held, k: int, t: float, out, controls: Controls,
+                rng_wind, rng_sensors, sqrt: Callable = None) -> Controls:
+    """Run the blocks due at base tick ``k`` (time ``t``) on the plant output ``out``, updating
+    ``held``; return the controls the plant integrates over the next step.
+
+    ``controls`` are those of the step that ended at ``t`` (their wind gives the relative airspeed
+    the turbulence model sees)."""
+    x = out.x
+    if k % schedule.wind == 0:
+        vrx, vry, vrz = x[3] - controls.wind_x, x[4] - controls.wind_y, x[5] - controls.wind_z
+        held.wind_state, held.wind_out = system.wind.step(
+            t, held.wind_state, WindInputs(x[1], sqrt(vrx * vrx + vry * vry + vrz * vrz)), rng_wind)
+    if k % schedule.sensors == 0:
+        _, held.readings = system.sensors.step(t, None, SensorTruth(x[0:3], x[6:10], x[10:13],
+                                                                    out.specific_force_body), rng_sensors)
+    if k % schedule.gnc == 0:
+        truth = truth_estimate(x) if system.navigation_mode == "truth" else None
+        held.gnc_state, gnc_out = system.gnc.step(t, held.gnc_state, held.readings, truth=truth)
+        held.command, held.estimate = gnc_out.command, gnc_out.estimate
+    cmd = held.command
+    if k % schedule.rcs == 0:
+        held.rcs_state, held.rcs_out = system.rcs.step(t, held.rcs_state, cmd.roll_cmd)
+    w = held.wind_out.velocity_local_mps
+    return Controls(cmd.throttle_cmd, cmd.gimbal_n_cmd, cmd.gimbal_m_cmd, held.rcs_out.roll_deflection,
+                    w[0], w[1], w[2])
