@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import sys
 
-from ltv_nodes.runtime import LOCKSTEP, LtvNode, TimingStats, main_for
+from ltv_nodes.runtime import LOCKSTEP, LtvNode, main_for
 from ltv_gnc.navigation import NavEstimate
 from ltv_msgs_py.contract import COMMAND, STAMP_INDEX, STATUS, TRUTH, MalformedMessage
 from ltv_msgs_py.ros import array_message, checked_tick, read_array, read_imu, read_pose
@@ -23,6 +23,7 @@ class GncNode(LtvNode):
     def __init__(self):
         super().__init__()
         self.gnc = self.system.gnc
+        self.realtime_period_s = self.gnc.period_s
         self.state = self.gnc.initial_state()
         self.n_gnc = self.ticks("gnc_hz")
         self.truth_fed = self.system.navigation_mode == "truth"
@@ -77,25 +78,13 @@ class GncNode(LtvNode):
         self.pub["status"].publish(array_message(STATUS, (t, c.phase, c.vxd, c.vyd, c.pitch_ref_rad, c.throttle_trim,
                                                           c.gimbal_n_trim, *e.position, *e.velocity)))
 
-    def run(self, executor, stop) -> None:
-        self.become_ready()
-        if self.mode != LOCKSTEP:
-            self.timing = TimingStats(self.gnc.period_s)
-
-            def on_timer():
-                self.timing.tick()
-                if self.inbox["imu"] and self.inbox["pose"] and (not self.truth_fed or self.inbox["truth"]):
-                    t, (q, w, f) = next(iter(self.inbox["imu"].values()))
-                    _, pos = next(iter(self.inbox["pose"].values()))
-                    truth = next(iter(self.inbox["truth"].values()))[1] if self.truth_fed else None
-                    self.step(t, SensorReadings(pos, q, w, f), truth)
-
-            self.wall_timer(self.gnc.period_s, on_timer)
-        while not stop["flag"]:
-            executor.spin_once(timeout_sec=0.1)
-
-    def shutdown(self) -> None:
-        self.flush(self.pub.values())
+    def on_realtime_tick(self) -> None:
+        """Real time: step on the newest readings (each inbox holds only the latest message)."""
+        if self.inbox["imu"] and self.inbox["pose"] and (not self.truth_fed or self.inbox["truth"]):
+            t, (q, w, f) = next(iter(self.inbox["imu"].values()))
+            _, pos = next(iter(self.inbox["pose"].values()))
+            truth = next(iter(self.inbox["truth"].values()))[1] if self.truth_fed else None
+            self.step(t, SensorReadings(pos, q, w, f), truth)
 
 
 def main(argv=None) -> int:

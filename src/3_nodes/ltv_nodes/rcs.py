@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import sys
 
-from ltv_nodes.runtime import LOCKSTEP, LtvNode, TimingStats, main_for
+from ltv_nodes.runtime import LOCKSTEP, LtvNode, main_for
 from ltv_msgs_py.contract import COMMAND, STAMP_INDEX, THRUSTERS, MalformedMessage
 from ltv_msgs_py.ros import array_message, checked_tick, from_stamp, read_array, tick_of
 
@@ -20,6 +20,7 @@ class RcsNode(LtvNode):
     def __init__(self):
         super().__init__()
         self.rcs = self.system.rcs
+        self.realtime_period_s, self.realtime_t = self.rcs.period_s, 0.0
         self.state = self.rcs.initial_state()
         self.n_rcs, self.n_gnc = self.ticks("rcs_hz"), self.ticks("gnc_hz")
         gmax = self.system.plant.model.actuators.gimbal_max_rad
@@ -73,23 +74,10 @@ class RcsNode(LtvNode):
         self.state, out = self.rcs.step(t, self.state, self.roll_cmd)
         self.pub["thrusters"].publish(array_message(THRUSTERS, (t, *out.thrusters, out.roll_deflection)))
 
-    def run(self, executor, stop) -> None:
-        self.become_ready()
-        if self.mode != LOCKSTEP:
-            self.timing = TimingStats(self.rcs.period_s)
-            clock = {"t": 0.0}
-
-            def on_timer():
-                self.timing.tick()
-                self.step(clock["t"])
-                clock["t"] += self.rcs.period_s
-
-            self.wall_timer(self.rcs.period_s, on_timer)
-        while not stop["flag"]:
-            executor.spin_once(timeout_sec=0.1)
-
-    def shutdown(self) -> None:
-        self.flush(self.pub.values())
+    def on_realtime_tick(self) -> None:
+        """Real time: step on the latest roll command, on the RCS's own clock."""
+        self.step(self.realtime_t)
+        self.realtime_t += self.rcs.period_s
 
 
 def main(argv=None) -> int:

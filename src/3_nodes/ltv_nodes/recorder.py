@@ -81,9 +81,7 @@ class RecorderNode(LtvNode):
         self.last_rx = time.monotonic()
 
     def run(self, executor, stop) -> None:
-        self.become_ready()
-        while not stop["flag"]:
-            executor.spin_once(timeout_sec=0.1)
+        super().run(executor, stop)
         # drain: keep receiving until nothing arrived for 0.3 s (at most 5 s)
         end = time.monotonic() + 5.0
         while time.monotonic() < end and time.monotonic() - self.last_rx < 0.3:

@@ -101,6 +101,31 @@ class LtvNode(Node):
         self.busy_s = 0.0  # wall time spent inside this node's callbacks (for the tick-time breakdown)
         self.callbacks = 0
 
+    # -- the node's life: ready, then spin (real time: a wall-clock timer) ------
+    realtime_period_s: float | None = None
+    """Period of :meth:`on_realtime_tick` in real-time mode (None: the node only reacts to messages)."""
+
+    def on_realtime_tick(self) -> None:
+        """Called every ``realtime_period_s`` of wall time in real-time mode."""
+
+    def run(self, executor, stop) -> None:
+        """Announce readiness, then spin until stopped (in real time with a wall-clock timer)."""
+        self.become_ready()
+        if self.mode != LOCKSTEP and self.realtime_period_s is not None:
+            self.timing = TimingStats(self.realtime_period_s)
+
+            def on_timer():
+                self.timing.tick()
+                self.on_realtime_tick()
+
+            self.wall_timer(self.realtime_period_s, on_timer)
+        while not stop["flag"]:
+            executor.spin_once(timeout_sec=0.1)
+
+    def shutdown(self) -> None:
+        """Before the result is written: deliver what the node published (reliable writers)."""
+        self.flush([p for p, _n in self._pubs.values()])
+
     # -- contract helpers ----------------------------------------------------
     def publisher(self, key: str, expect: int | None = None):
         """A publisher on a contract topic; ``expect`` matched subscribers (default: the contract's list)."""
@@ -254,9 +279,11 @@ def make_executor():
     return SingleThreadedExecutor()
 
 
-def main_for(node_cls, argv=None) -> int:
-    """Standard entry point: init, construct, spin until shutdown or SIGINT/SIGTERM, write the result file."""
-    rclpy.init(args=argv)
+def main_for(node_cls, argv=None, executor_factory=make_executor, init_options: dict | None = None) -> int:
+    """Entry point of every node process: init, construct, ``run(executor, stop)`` until
+    SIGINT/SIGTERM (or the node ends), ``shutdown()``, ``write_result()``; returns the exit code
+    (3 when a callback failed, a SystemExit's code)."""
+    rclpy.init(args=argv, **(init_options or {}))
     node = None
     code = 0
     stop = {"flag": False}
@@ -268,11 +295,11 @@ def main_for(node_cls, argv=None) -> int:
     signal.signal(signal.SIGINT, _stop)
     try:
         node = node_cls()
-        executor = make_executor()
+        executor = executor_factory()
         executor.add_node(node)
         node.stop = stop
         node.run(executor, stop)
-        if node.failure is not None:
+        if getattr(node, "failure", None) is not None:
             code = 3
     except (KeyboardInterrupt, ExternalShutdownException):
         pass

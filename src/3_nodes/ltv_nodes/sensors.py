@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 import sys
 
-from ltv_nodes.runtime import LOCKSTEP, LtvNode, TimingStats, main_for
+from ltv_nodes.runtime import LOCKSTEP, LtvNode, main_for
 from ltv_msgs_py import contract
 from ltv_msgs_py.contract import TRUTH, WIND, MalformedMessage
 from ltv_msgs_py.ros import array_message, imu_message, pose_message, read_array, tick_of
@@ -30,6 +30,7 @@ class SensorsNode(LtvNode):
     def __init__(self):
         super().__init__()
         self.wind_block, self.sensors = self.system.wind, self.system.sensors
+        self.realtime_period_s = self.sensors.period_s
         self.wind_state = self.wind_block.initial_state()
         self.wind_applied = (0.0, 0.0, 0.0)  # the wind the plant integrates with, held between ticks
         self.n_sens = self.ticks("sensors_hz")
@@ -70,22 +71,10 @@ class SensorsNode(LtvNode):
                                             readings.specific_force_mps2))
         self.pub["pose"].publish(pose_message(t, readings.position_m, readings.quaternion))
 
-    def run(self, executor, stop) -> None:
-        self.become_ready()
-        if self.mode != LOCKSTEP:
-            self.timing = TimingStats(self.sensors.period_s)
-
-            def on_timer():
-                self.timing.tick()
-                if self.latest is not None:
-                    self.sample(self.latest)
-
-            self.wall_timer(self.sensors.period_s, on_timer)
-        while not stop["flag"]:
-            executor.spin_once(timeout_sec=0.1)
-
-    def shutdown(self) -> None:
-        self.flush(self.pub.values())
+    def on_realtime_tick(self) -> None:
+        """Real time: sample the newest true state."""
+        if self.latest is not None:
+            self.sample(self.latest)
 
 
 def main(argv=None) -> int:

@@ -177,6 +177,8 @@ def _node_class():
                 executor.spin_once(timeout_sec=0.05)
 
         def shutdown(self) -> None:
+            if self.conv is None:  # construction failed before the recording existed
+                return
             self.flush()
             self.rec.flush()
             self.rec.disconnect()  # writes the .rrd footer
@@ -348,51 +350,25 @@ def fast_discovery_profile(tmp_dir: str | os.PathLike | None = None) -> str | No
 
 
 def main(argv=None) -> int:
-    """Init, subscribe, spin until SIGINT/SIGTERM, drain, close the .rrd, write node-rerun.json."""
-    import signal
-
-    import rclpy
+    """The node's process (:func:`ltv_nodes.runtime.main_for`), with a discovery profile that
+    announces the bridge often; the profile copy is removed at exit."""
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.signals import SignalHandlerOptions
 
-    stop = {"flag": False}
-
-    def _stop(signum, frame):  # noqa: ARG001
-        stop["flag"] = True
+    from ltv_nodes.runtime import main_for
 
     profile = fast_discovery_profile()
     if profile:
         os.environ["FASTRTPS_DEFAULT_PROFILES_FILE"] = profile  # read when the participant is created
-    rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
-    signal.signal(signal.SIGTERM, _stop)
-    signal.signal(signal.SIGINT, _stop)
-    node = None
-    code = 0
     try:
-        node = _node_class()()
-        executor = SingleThreadedExecutor()
-        executor.add_node(node)
-        node.run(executor, stop)
-    except SystemExit as exc:
-        code = exc.code if isinstance(exc.code, int) else 2
-        if not isinstance(exc.code, int):
-            print(exc.code, flush=True)
+        return main_for(_node_class(), argv, executor_factory=SingleThreadedExecutor,
+                        init_options={"signal_handler_options": SignalHandlerOptions.NO})
     finally:
-        if node is not None:
-            try:
-                if getattr(node, "conv", None) is not None:
-                    node.shutdown()
-            finally:
-                node.write_result()
-                node.destroy_node()
-        if rclpy.ok():
-            rclpy.shutdown()
         if profile:
             try:
                 os.unlink(profile)
             except OSError:
                 pass
-    return code
 
 
 if __name__ == "__main__":
