@@ -1,4 +1,4 @@
-"""Rerun visualisation (issue 5): the conversion (ltv/viz.py), the live bridge and the web viewer.
+"""Rerun visualisation (issue 5): the conversion (ltv_tools.viz), the live bridge and the web viewer.
 
 One short flight per module (``ltv run ... --rerun``: the live bridge writes
 ``live.rrd``); its ``run.mcap`` is converted again with ``ltv replay --rerun``.

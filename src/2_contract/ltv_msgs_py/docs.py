@@ -14,7 +14,7 @@ from .contract import TOPICS
 HEADER = """# LTV SIL interface contract
 
 This is everything a flight software needs to replace the built-in GNC node of
-the LTV SIL graph.  It is generated from `ltv_msgs_py/contract.py`
+the LTV SIL graph.  It is generated from `src/2_contract/ltv_msgs_py/contract.py`
 (`python -m ltv_msgs_py.docs > docs/interface.md`); do not edit it by hand.
 
 ## How a GNC plugs in
@@ -85,7 +85,7 @@ still answers its tick.
 - The vehicle, the actuators (throttle lag 0.5 s, gimbal +-10 deg and
   120 deg/s by default), the mission (`mission`: speeds, altitude, distance,
   target) and the rates are in the resolved scenario file whose path is in
-  `LTV_SCENARIO` (YAML, every key present; `ltv/scenario.py` documents each
+  `LTV_SCENARIO` (YAML, every key present; `src/2_contract/ltv_assembly/scenario.py` documents each
   key with its unit and range).  A GNC may read it, as a real flight software
   would be configured with its mission, or carry its own copy.
 - At the end the orchestrator sends SIGINT to the GNC's process group: exit
