@@ -219,7 +219,7 @@ def test_ctrl_c_keeps_everything_recorded(tmp_path):
     proc.communicate(timeout=120)
     assert proc.returncode == 130
     s = summary(out)
-    assert s["status"] == "aborted"
+    assert s["status"] == "interrupted"  # the README's word; the console line says when
     result = read_messages(out / "run.mcap")
     assert result.complete
     counts = {}

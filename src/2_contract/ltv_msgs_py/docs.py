@@ -81,7 +81,7 @@ still answers its tick.
   instant is interpolated inside the step) and the run ends: status `landed`
   when the touchdown speed is at most `run.crash_speed_mps` (2 m/s), else
   `crashed`.  Other endings: `fuel_exhausted`, `timeout` (`run.timeout_s` of
-  simulated time), `gnc_timeout` (watchdog), `aborted` (a node died or Ctrl-C).
+  simulated time), `gnc_timeout` (watchdog), `aborted` (a node died), `interrupted` (Ctrl-C).
 - The vehicle, the actuators (throttle lag 0.5 s, gimbal +-10 deg and
   120 deg/s by default), the mission (`mission`: speeds, altitude, distance,
   target) and the rates are in the resolved scenario file whose path is in

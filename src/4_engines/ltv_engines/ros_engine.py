@@ -40,7 +40,8 @@ def summarise_graph(cfg: dict, seed: int, graph: GraphResult, mode: str, gnc: st
         summary["status"] = "gnc_timeout"
         summary["failsafe_at_s"] = plant["failsafe_at_s"]
     if graph.failed_node or graph.interrupted or (plant is not None and not plant.get("completed")):
-        summary["status"] = "aborted"
+        failure = graph.failure or (plant or {}).get("abort_reason")
+        summary["status"] = "interrupted" if graph.interrupted and not graph.failed_node and not failure else "aborted"
     summary.update({
         "mode": mode,
         "gnc": gnc,
@@ -59,17 +60,32 @@ def summarise_graph(cfg: dict, seed: int, graph: GraphResult, mode: str, gnc: st
     return summary
 
 
-def progress_printer(stream=sys.stderr):
-    """A progress callback for :func:`run_graph`: sim time, phase, altitude, real-time factor."""
+def progress_printer(stream=sys.stderr, every_s: float = 10.0):
+    """A progress callback for :func:`run_graph`: sim time, phase, altitude, real-time factor.
+
+    On a terminal one line is rewritten in place (``\\r``); otherwise (a log file, a pipe)
+    a full line is written every ``every_s`` seconds of simulated time and at every phase
+    change, so that ``make run > log`` stays readable."""
     from ltv_gnc.guidance import Phase
+
+    try:
+        tty = stream.isatty()
+    except (AttributeError, ValueError):
+        tty = False
+    last = {"t": -1e9, "phase": None}
 
     def show(info: dict | None, message: str | None) -> None:
         if message:
             stream.write(message + "\n")
         elif info:
             phase = Phase(int(info["phase"])).name if info.get("phase") is not None else "-"
-            stream.write(f"\r  t={info['t']:7.2f} s  phase={phase:<10s} alt={info['y']:8.2f} m  "
-                         f"x={info['x']:8.2f} m  rtf={info['rtf']:5.1f}x ")
+            line = (f"  t={info['t']:7.2f} s  phase={phase:<10s} alt={info['y']:8.2f} m  "
+                    f"x={info['x']:8.2f} m  rtf={info['rtf']:5.1f}x ")
+            if tty:
+                stream.write("\r" + line)
+            elif info["t"] - last["t"] >= every_s or phase != last["phase"]:
+                stream.write(line.rstrip() + "\n")
+                last.update(t=info["t"], phase=phase)
         stream.flush()
 
     return show

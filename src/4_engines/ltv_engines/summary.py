@@ -15,13 +15,14 @@ from ltv_plant.dynamics import IDX
 from ltv_assembly.build import System
 from .inprocess import HISTORY_FIELDS, FlightResult
 
-STATUSES = ("landed", "crashed", "fuel_exhausted", "timeout", "aborted")
+STATUSES = ("landed", "crashed", "fuel_exhausted", "timeout", "aborted", "interrupted")
+"""``interrupted``: stopped by Ctrl-C (exit code 130); ``aborted``: a node died or the graph stalled."""
 
 
 def flight_status(system: System, result: FlightResult) -> str:
     ps = result.plant_state
-    if result.aborted:
-        return "aborted"
+    if result.aborted:  # the in-process loop stops early only on Ctrl-C
+        return "interrupted"
     td = ps.touchdown
     if td is None:
         return "fuel_exhausted" if not math.isnan(ps.fuel_out_time_s) else "timeout"
@@ -87,18 +88,81 @@ def default_run_dir(scenario_name: str, root: str | Path = "runs") -> Path:
     return Path(root) / f"{scenario_name}-{stamp}"
 
 
+def file_mode() -> int:
+    """The mode of a new ordinary file under the current umask (0644 with the usual 022)."""
+    mask = os.umask(0)
+    os.umask(mask)
+    return 0o666 & ~mask
+
+
 def write_atomic(path: Path, text: str) -> None:
-    """Write through a temporary file and rename, so a reader never sees half a file."""
+    """Write through a temporary file and rename, so a reader never sees half a file.
+
+    The file gets the mode of any new file (0644 under the usual umask), not the
+    0600 of the temporary file."""
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix="." + path.name + ".")
     try:
         with os.fdopen(fd, "w") as fh:
             fh.write(text)
+        os.chmod(tmp, file_mode())
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):
             os.unlink(tmp)
         raise
+
+
+HISTORY_UNITS = {
+    "t": ("s", "-", "simulated time of the tick"),
+    "x": ("m", "ltv_local", "position of the centre of mass (X0 along the launch direction)"),
+    "y": ("m", "ltv_local", "altitude (Y0 up)"), "z": ("m", "ltv_local", "position (Z0 to the right)"),
+    "vx": ("m/s", "ltv_local", "velocity"), "vy": ("m/s", "ltv_local", "velocity"),
+    "vz": ("m/s", "ltv_local", "velocity"),
+    "q1": ("1", "ltv_local->ltv_body", "quaternion vector part, A_I of eq. (3) maps local to body"),
+    "q2": ("1", "ltv_local->ltv_body", ""), "q3": ("1", "ltv_local->ltv_body", ""),
+    "q4": ("1", "ltv_local->ltv_body", "quaternion scalar part"),
+    "p": ("rad/s", "ltv_body", "roll rate about body x"), "q": ("rad/s", "ltv_body", "rate about body y (yaw channel)"),
+    "r": ("rad/s", "ltv_body", "rate about body z (pitch channel)"),
+    "mass": ("kg", "-", "current mass"), "throttle": ("1", "-", "throttle actuator state delta_T, 0..1"),
+    "gimbal_n": ("rad", "ltv_body", "pitch-channel gimbal state delta_n"),
+    "gimbal_m": ("rad", "ltv_body", "yaw-channel gimbal state delta_m"),
+    "wind_x": ("m/s", "ltv_local", "wind velocity (uniform + turbulence)"), "wind_y": ("m/s", "ltv_local", ""),
+    "wind_z": ("m/s", "ltv_local", ""),
+    "meas_x": ("m", "ltv_local", "position sensor output"), "meas_y": ("m", "ltv_local", ""),
+    "meas_z": ("m", "ltv_local", ""),
+    "meas_q1": ("1", "ltv_local->ltv_body", "attitude sensor output"), "meas_q2": ("1", "ltv_local->ltv_body", ""),
+    "meas_q3": ("1", "ltv_local->ltv_body", ""), "meas_q4": ("1", "ltv_local->ltv_body", ""),
+    "est_vx": ("m/s", "ltv_local", "navigation filter's velocity estimate"), "est_vy": ("m/s", "ltv_local", ""),
+    "est_vz": ("m/s", "ltv_local", ""),
+    "throttle_cmd": ("1", "-", "throttle command u_T of eq. (18)"),
+    "gimbal_n_cmd": ("rad", "ltv_body", "pitch-channel deflection command u_n"),
+    "gimbal_m_cmd": ("rad", "ltv_body", "yaw-channel deflection command u_m"),
+    "roll_cmd": ("1", "-", "roll signal u_l into the PWPF modulator"),
+    "thruster_1": ("1", "-", "RCS thruster delta_1 on (1) / off (0), eq. (32)"), "thruster_2": ("1", "-", ""),
+    "thruster_3": ("1", "-", ""), "thruster_4": ("1", "-", ""),
+    "roll_deflection": ("1", "-", "equivalent roll deflection delta_l of eq. (33): -1, 0 or 1"),
+    "phase": ("1", "-", "guidance phase: 0 ascent, 1 horizontal, 2 descent, 3 braking, 4 touchdown"),
+    "vx_ref": ("m/s", "ltv_local", "shaped velocity reference V_xd"), "vy_ref": ("m/s", "ltv_local", "V_yd"),
+    "pitch_ref": ("rad", "-", "desired pitch angle (trim of the base movement)"),
+    "throttle_trim": ("1", "-", "u_T0 of eq. (42)"), "gimbal_n_trim": ("rad", "ltv_body", "u_n0 of eq. (42)"),
+    "accel_x": ("m/s^2", "ltv_local", "dV/dt of eq. (4) (kinematic acceleration)"),
+    "accel_y": ("m/s^2", "ltv_local", ""), "accel_z": ("m/s^2", "ltv_local", ""),
+    "thrust_n": ("N", "-", "engine thrust magnitude delta_T T0"),
+}
+"""Unit, frame and meaning of every history.csv column (written next to it as history.csv.md)."""
+
+
+def history_sidecar() -> str:
+    """The text of ``history.csv.md``: one table row per column of history.csv."""
+    lines = ["# history.csv: columns", "",
+             "One row per recorded plant tick.  Frames: `ltv_local` = origin at the pad, Y up, X along the launch",
+             "direction, Z to the right (not ENU); `ltv_body` = x along the symmetry axis (docs/model.md, section 2).",
+             "", "| column | unit | frame | meaning |", "|---|---|---|---|"]
+    for name in HISTORY_FIELDS:
+        unit, frame, doc = HISTORY_UNITS.get(name, ("?", "?", ""))
+        lines.append(f"| {name} | {unit} | {frame} | {doc} |")
+    return "\n".join(lines) + "\n"
 
 
 def write_outputs(run_dir: Path, summary: dict, result: FlightResult) -> None:
@@ -108,4 +172,5 @@ def write_outputs(run_dir: Path, summary: dict, result: FlightResult) -> None:
     buf = io.StringIO()
     np.savetxt(buf, result.history, delimiter=",", header=header, comments="", fmt="%.10g")
     write_atomic(run_dir / "history.csv", buf.getvalue())
+    write_atomic(run_dir / "history.csv.md", history_sidecar())
     write_atomic(run_dir / "summary.json", json.dumps(summary, indent=2, allow_nan=False) + "\n")

@@ -132,6 +132,9 @@ def write_junit(path: str | Path, suites: TestSuite | list[TestSuite], name: str
     try:
         with os.fdopen(fd, "wb") as fh:
             to_xml(suites, name).write(fh, encoding="UTF-8", xml_declaration=True)
+        mask = os.umask(0)
+        os.umask(mask)
+        os.chmod(tmp, 0o666 & ~mask)  # a CI server's reader may be another user (mkstemp gives 0600)
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):

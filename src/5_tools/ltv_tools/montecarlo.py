@@ -71,7 +71,7 @@ PAPER = {
 PAPER_NOTES = {
     "table14": "Table 14's mean T = 151.47 s cannot come from constant-speed phases at V = 7 m/s with y_d = 300 m "
                "and x_d = 500 m (300/7 + 500/7 + 300/7 = 157 s even with no braking); some setting of that "
-               "campaign is not reported (MODEL_NOTES). Our T includes the reference ramps and the stop over x_d.",
+               "campaign is not reported (docs/model.md, section 7). Our T includes the reference ramps and the stop over x_d.",
 }
 STATS_KEYS = ("T", "V", "X", "Z")
 ROW_KEY = {"T": "T_s", "V": "V_mps", "X": "X_m", "Z": "Z_m"}
@@ -582,12 +582,34 @@ def table_markdown(summary: dict) -> str:
     if p and p.get("note"):
         lines.append("")
         lines.append(f"Note: {p['note']}")
+    warn = small_campaign_warning(summary)
+    if warn:
+        lines.append("")
+        lines.append(warn[0].upper() + warn[1:])
     if summary["failed_members"]:
         lines.append("")
         shown = ", ".join(f"{f['member']} ({f['status']})" for f in summary["failed_members"][:20])
         more = len(summary["failed_members"]) - 20
         lines.append(f"Members not landed: {shown}" + (f" and {more} more" if more > 0 else "") + ".")
     return "\n".join(lines) + "\n"
+
+
+SMALL_CAMPAIGN = 100
+"""Below this many landed members a comparison with Tables 13-14 (500 runs) comes with a warning."""
+
+
+def small_campaign_warning(summary: dict) -> str | None:
+    """The warning printed when a campaign of fewer than SMALL_CAMPAIGN landed members is set beside the paper.
+
+    The relative standard error of a sample standard deviation is about 1/sqrt(2 (n - 1)), of a
+    mean sigma/sqrt(n): with 20 members a std is known to +-16 %, with 500 to +-3 %."""
+    n = summary.get("landed") or 0
+    if not summary.get("paper") or n >= SMALL_CAMPAIGN:
+        return None
+    rel = 1.0 / math.sqrt(2.0 * (n - 1)) if n > 1 else float("inf")
+    return (f"warning: only {n} landed members: their standard deviations are uncertain by about "
+            f"{100 * rel:.0f} % (1/sqrt(2(n-1))) and the means by sigma/sqrt(n); the paper's "
+            f"{summary['paper']['table'].split(' (')[0]} used 500 runs. Use --runs 500 before comparing.")
 
 
 def table_text(summary: dict) -> str:
@@ -617,6 +639,8 @@ def write_campaign(out_dir: Path, cfg: dict, summary: dict, rows: Sequence[dict]
     figures = []
     if plots and any(t.shape[0] for t in trajectories):
         figures = plot_beams(out_dir, cfg, rows, trajectories)
+    if plots:
+        figures += plot_touchdown(out_dir, summary, rows)
     summary["figures"] = figures
     write_atomic(out_dir / "mc_table.md", table_markdown(summary))
     write_atomic(out_dir / "mc_summary.json", json.dumps(summary, indent=2, allow_nan=False) + "\n")
@@ -644,6 +668,91 @@ def detail_windows(cfg: dict) -> dict:
             "B": ((xd - ramp_x - 10.0, xd + 5.0), (yd - ramp_y - 20.0, yd + 3.0))}
 
 
+def covariance_ellipse(x: Sequence[float], z: Sequence[float], k: float, n: int = 120) -> np.ndarray:
+    """Points (n, 2) of the k-sigma ellipse of the sample covariance of (x, z) around their mean.
+
+    Along each principal axis the half-length is k times the standard deviation along it
+    (eigen-decomposition of the 2x2 sample covariance, ddof = 1)."""
+    pts = np.column_stack([np.asarray(x, float), np.asarray(z, float)])
+    mean = pts.mean(axis=0)
+    cov = np.cov(pts, rowvar=False, ddof=1)
+    vals, vecs = np.linalg.eigh(cov)
+    a = np.linspace(0.0, 2.0 * math.pi, n)
+    circle = np.column_stack([np.cos(a), np.sin(a)])
+    return mean + k * (circle * np.sqrt(np.maximum(vals, 0.0))) @ vecs.T
+
+
+def plot_touchdown(out_dir: Path, summary: dict, rows: Sequence[dict]) -> list[str]:
+    """Touchdown scatter (X, Z) with the target, the mean and the 1-sigma / 3-sigma ellipses; histograms of
+    T, V, X, Z with their empirical CDFs and the paper's mean +- std where a table applies."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    landed = [r for r in rows if r["status"] == "landed" and r["X_m"] is not None]
+    if len(landed) < 3:
+        return []
+    name, n = summary["scenario"], len(landed)
+    paper = summary.get("paper")
+    x = np.array([r["X_m"] for r in landed])
+    z = np.array([r["Z_m"] for r in landed])
+    tx, tz = summary["target"]["x_m"], summary["target"]["z_m"]
+    written = []
+    fig, ax = plt.subplots(figsize=(6.5, 6))
+    ax.scatter(z, x, s=8, alpha=0.6, color="tab:blue", label=f"touchdown points ({n} landed)")
+    for k, style in ((1.0, "-"), (3.0, "--")):
+        e = covariance_ellipse(x, z, k)
+        ax.plot(e[:, 1], e[:, 0], style, color="tab:blue", lw=1.2, label=f"{k:g}-sigma ellipse (this work)")
+    ax.plot([z.mean()], [x.mean()], "o", color="tab:blue", mfc="white", ms=7, label="mean landing point")
+    ax.plot([tz], [tx], "+", color="black", ms=16, mew=2, label=f"target ({tx:g}, {tz:g}) m")
+    if paper:
+        px, pz = paper["X"], paper["Z"]
+        a = np.linspace(0, 2 * math.pi, 120)
+        for k, style in ((1.0, "-"), (3.0, "--")):
+            ax.plot(pz["mean"] + k * pz["std"] * np.sin(a), px["mean"] + k * px["std"] * np.cos(a), style,
+                    color="tab:orange", lw=1.0, label=f"{k:g}-sigma, {paper['table'].split(' (')[0]} (axes only)")
+        ax.plot([pz["mean"]], [px["mean"]], "s", color="tab:orange", ms=6, label="paper mean")
+    ax.set_xlabel("Z [m] (local frame, to the right)")
+    ax.set_ylabel("X [m] (local frame, launch direction)")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.grid(True, lw=0.3)
+    ax.legend(fontsize=7, loc="best")
+    ax.set_title(f"{name}: touchdown points and dispersion ellipses ({n} landed of {summary['runs']})", fontsize=9)
+    fig.tight_layout()
+    path = out_dir / "touchdown_scatter.png"
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    written.append(path.name)
+
+    labels = {"T": ("touchdown time T", "s"), "V": ("touchdown speed V", "m/s"), "X": ("touchdown X", "m"),
+              "Z": ("touchdown Z", "m")}
+    fig, axes = plt.subplots(2, 2, figsize=(10, 7))
+    for ax, key in zip(axes.flat, STATS_KEYS):
+        v = np.sort(np.array([r[ROW_KEY[key]] for r in landed], dtype=float))
+        ax.hist(v, bins=max(5, min(40, int(math.sqrt(n)) + 1)), color="tab:blue", alpha=0.6,
+                label=f"this work: {v.mean():.3f} +- {v.std(ddof=1):.3f}")
+        ax.set_xlabel(f"{labels[key][0]} [{labels[key][1]}]")
+        ax.set_ylabel("members")
+        cdf = ax.twinx()
+        cdf.plot(v, np.arange(1, v.size + 1) / v.size, color="tab:blue", lw=1.2)
+        cdf.set_ylim(0, 1.02)
+        cdf.set_ylabel("empirical CDF", fontsize=8)
+        if paper:
+            m, s = paper[key]["mean"], paper[key]["std"]
+            ax.axvline(m, color="tab:orange", lw=1.5, label=f"{paper['table'].split(' (')[0]}: {m} +- {s}")
+            ax.axvspan(m - s, m + s, color="tab:orange", alpha=0.15)
+        ax.legend(fontsize=7, loc="upper left")
+        ax.grid(True, lw=0.3)
+    fig.suptitle(f"{name}: touchdown statistics over {n} landed members (histograms, CDF lines)", fontsize=10)
+    fig.tight_layout()
+    path = out_dir / "touchdown_histograms.png"
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    written.append(path.name)
+    return written
+
+
 def plot_beams(out_dir: Path, cfg: dict, rows: Sequence[dict], trajectories: Sequence[np.ndarray]) -> list[str]:
     """Trajectory beams: lateral view y(x) (Fig. 30/32), top view z(x) (Fig. 31/35), details A/B (Fig. 33/34)."""
     import matplotlib
@@ -656,12 +765,17 @@ def plot_beams(out_dir: Path, cfg: dict, rows: Sequence[dict], trajectories: Seq
     figs = {"lateral": "Figure 32" if horizontal else "Figure 30", "top": "Figure 35" if horizontal else "Figure 31"}
     written = []
 
+    cmap = plt.get_cmap("viridis")
+    n_rows = max(len(rows), 1)
+
     def beam(ax, i_x, i_y, xlim=None, ylim=None):
-        for row, tr in zip(rows, trajectories):
+        # one colour per member (a few members stay distinguishable; many make a beam)
+        for j, (row, tr) in enumerate(zip(rows, trajectories)):
             if tr.shape[0] == 0:
                 continue
             ok = row["status"] == "landed"
-            ax.plot(tr[:, i_x], tr[:, i_y], lw=0.4, alpha=0.35 if ok else 0.9, color="tab:blue" if ok else "tab:red")
+            ax.plot(tr[:, i_x], tr[:, i_y], lw=0.6 if n_rows <= 50 else 0.4, alpha=0.7 if n_rows <= 50 else 0.35,
+                    color=cmap(j / n_rows) if ok else "tab:red")
         if xlim:
             ax.set_xlim(*xlim)
         if ylim:
@@ -679,6 +793,19 @@ def plot_beams(out_dir: Path, cfg: dict, rows: Sequence[dict], trajectories: Seq
         ax.set_xlabel("x [m]")
         ax.set_ylabel(ylabel)
         ax.set_title(f"{name}: trajectory beam, {title} ({figs[key]}); {note}", fontsize=9)
+        if key == "lateral" and horizontal:  # where the details A and B (Figures 33-34) are
+            from matplotlib.patches import Rectangle
+
+            for label, (xl, yl) in detail_windows(cfg).items():
+                ax.add_patch(Rectangle((xl[0], yl[0]), xl[1] - xl[0], yl[1] - yl[0], fill=False, lw=1.0,
+                                       ls="--", color="tab:red"))
+                ax.annotate(f"detail {label}", (xl[0], yl[1]), xytext=(0, 4), textcoords="offset points",
+                            fontsize=8, color="tab:red")
+        if key == "top":
+            spread = [float(np.ptp(tr[:, 3])) for tr in trajectories if tr.shape[0]]
+            if spread:
+                ax.text(0.01, 0.01, f"z spread within members up to {max(spread):.3f} m", transform=ax.transAxes,
+                        fontsize=7, color="0.3")
         path = out_dir / f"beam_{key}.png"
         fig.tight_layout()
         fig.savefig(path, dpi=120)

@@ -16,6 +16,26 @@ import math
 from pathlib import Path
 from typing import Iterable
 
+import numpy as np
+
+FIGURE_CAPTIONS = {
+    7: "Figure 7: the vertical trajectory (altitude against time) of scenario 1.",
+    8: "Figure 8: the equilibrium (trim) q3, throttle and gimbal of eqs. (40)-(42) against the flown ones.",
+    13: "Figure 13: vertical velocity and altitude.",
+    14: "Figure 14: the throttle command delta_T.",
+    15: "Figure 15: the trajectory in the vertical plane, ascent, horizontal flight and descent.",
+    16: "Figure 16: the equilibrium q3, throttle and gimbal of eqs. (40)-(42) against the flown ones.",
+    19: "Figure 19: vertical velocity and altitude.",
+    20: "Figure 20: horizontal velocity and horizontal coordinate.",
+    21: "Figure 21: the velocity components in the local frame.",
+    22: "Figure 22: desired and achieved pitch angle.",
+    23: "Figure 23: desired and achieved pitch angle (detail).",
+    24: "Figure 24: the longitudinal commands, throttle delta_T and pitch deflection delta_n.",
+    25: "Figure 25: pitch angle and incidence angle.",
+    28: "Figure 28: influence of the uniform lateral wind on z and V_z.",
+    29: "Figure 29: influence of the turbulence layer on z and V_z.",
+}
+
 HEADLINE = (
     ("scenario", "scenario"), ("status", "status"), ("touchdown.time_s", "touchdown time T [s]"),
     ("touchdown.speed_mps", "touchdown speed V [m/s]"), ("touchdown.vertical_speed_mps", "vertical speed [m/s]"),
@@ -36,6 +56,7 @@ td.num { font-variant-numeric: tabular-nums; }
 .status-landed { color: #1a7f37; font-weight: bold; } .status-other { color: #b42318; font-weight: bold; }
 figure { margin: 1.5em 0; } figure img { max-width: 100%; border: 1px solid #eee; }
 figcaption { color: #555; font-size: 0.9em; } .note { color: #666; font-size: 0.9em; }
+.warning { color: #9a6700; background: #fff8c5; padding: 0.4em 0.8em; }
 pre { background: #f8f8f8; padding: 0.8em; overflow-x: auto; font-size: 0.85em; }
 """
 
@@ -113,8 +134,12 @@ def build_report(run_dir: str | Path, out_dir: str | Path | None = None,
     if not run_dir.is_dir():
         raise ReportError(f"{run_dir}: no such run folder")
     out = Path(out_dir) if out_dir is not None else run_dir / "report"
+    if (run_dir / "mc_summary.json").is_file():
+        return build_campaign_report(run_dir, out)
+    if (run_dir / "envelope.json").is_file():
+        return build_envelope_report(run_dir, out)
+    run, source, table, summary = load_run_any(run_dir)  # raises before anything is written
     out.mkdir(parents=True, exist_ok=True)
-    run, source, table, summary = load_run_any(run_dir)
     if table is not None:
         write_history_csv(table, out / "history.csv")
     numbers = tuple(figures) if figures is not None else F.applicable_figures(run)
@@ -124,7 +149,14 @@ def build_report(run_dir: str | Path, out_dir: str | Path | None = None,
             drawn += F.write_figures(run, out, [n])
         except Exception as exc:  # noqa: BLE001 - one figure that cannot be drawn does not sink the page
             failed.append((n, f"{type(exc).__name__}: {exc}"))
-    page = _html(run_dir, out, run, summary, source, drawn, failed, table is not None)
+    engineering = []
+    if figures is None:
+        for name, draw in ENGINEERING_FIGURES.items():
+            try:
+                engineering.append(draw(run, out / f"{name}.png"))
+            except Exception as exc:  # noqa: BLE001
+                failed.append((name, f"{type(exc).__name__}: {exc}"))
+    page = _html(run_dir, out, run, summary, source, drawn, failed, table is not None, engineering)
     index = out / "index.html"
     index.write_text(page, encoding="utf-8")
     return index
@@ -136,8 +168,162 @@ def _rel(path: Path, start: Path) -> str:
     return Path(os.path.relpath(path, start)).as_posix()
 
 
+def phase_changes(run) -> list[tuple[str, float, float, float]]:
+    """(phase entered, time [s], altitude [m], x [m]) at the start and at every change of the guidance phase."""
+    from .figures import PHASE_NAMES
+
+    ph, t, y, x = run["phase"], run["t"], run["y"], run["x"]
+    out = []
+    prev = None
+    for i in range(len(t)):
+        if not np.isfinite(ph[i]):
+            continue
+        p = int(ph[i])
+        if p != prev:
+            out.append((PHASE_NAMES.get(p, str(p)), float(t[i]), float(y[i]), float(x[i])))
+            prev = p
+    td = (run.summary.get("touchdown") or {}).get("time_s")
+    if td is not None and (not out or out[-1][0] != "touchdown"):
+        out.append(("touchdown", float(td), 0.0, float((run.summary.get("touchdown") or {}).get("x_m") or np.nan)))
+    return out
+
+
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _phase_lines(ax, run) -> None:
+    for name, t, _y, _x in phase_changes(run)[1:]:
+        ax.axvline(t, color="0.6", lw=0.6, ls=":")
+
+
+def fig_attitude(run, path: Path) -> tuple[Path, str]:
+    from ltv_plant.quaternion import to_euler_321
+
+    plt = _plt()
+    t = run["t"]
+    fig, axes = plt.subplots(3, 1, figsize=(9, 7), sharex=True)
+    def euler(prefix):
+        qs = zip(*(run[f"{prefix}q{i}"] for i in (1, 2, 3, 4)))
+        return np.array([to_euler_321(*q) if np.all(np.isfinite(q)) else (np.nan,) * 3 for q in qs]).T
+
+    true, meas = euler(""), euler("meas_")
+    names = ("pitch theta (about body z / local Z)", "yaw psi (about body y)", "roll phi (about body x)")
+    for ax, k, label in zip(axes, (0, 1, 2), names):
+        ax.plot(t, np.degrees(meas[k]), lw=0.5, color="tab:orange", alpha=0.7, label="measured")
+        ax.plot(t, np.degrees(true[k]), lw=1.0, color="tab:blue", label="true")
+        if k == 0:
+            ax.plot(t, np.degrees(run["pitch_ref"]), lw=1.0, ls="--", color="black", label="reference")
+        ax.set_ylabel(f"{label.split(' (')[0]} [deg]", fontsize=8)
+        ax.grid(True, lw=0.3)
+        _phase_lines(ax, run)
+    axes[0].legend(fontsize=7)
+    axes[-1].set_xlabel("t [s]")
+    fig.suptitle(f"{run.scenario}: attitude (Euler 3-2-1 from the quaternion)", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path, ("Attitude as Euler angles (order 3-2-1, local to body): true (blue), as the attitude sensor "
+                  "measured it (orange, +-1/60 deg uniform noise when enabled) and the pitch reference of the "
+                  "guidance (dashed).  Dotted lines: phase changes.")
+
+
+def fig_gimbals(run, path: Path) -> tuple[Path, str]:
+    plt = _plt()
+    t = run["t"]
+    fig, axes = plt.subplots(3, 1, figsize=(9, 7), sharex=True)
+    for ax, (state, cmd, label) in zip(axes[:2], (("gimbal_n", "gimbal_n_cmd", "delta_n (pitch channel)"),
+                                                 ("gimbal_m", "gimbal_m_cmd", "delta_m (yaw channel)"))):
+        ax.plot(t, np.degrees(run[cmd]), lw=0.6, color="tab:orange", label="command u")
+        ax.plot(t, np.degrees(run[state]), lw=1.0, color="tab:blue", label="actuator state")
+        ax.set_ylabel(f"{label} [deg]", fontsize=8)
+        ax.grid(True, lw=0.3)
+        _phase_lines(ax, run)
+    axes[0].plot(t, np.degrees(run["gimbal_n_trim"]), lw=0.8, ls="--", color="black", label="trim u_n0 (42)")
+    axes[0].legend(fontsize=7)
+    axes[2].plot(t, run["throttle_cmd"], lw=0.6, color="tab:orange", label="command u_T")
+    axes[2].plot(t, run["throttle"], lw=1.0, color="tab:blue", label="actuator state delta_T")
+    axes[2].plot(t, run["throttle_trim"], lw=0.8, ls="--", color="black", label="trim u_T0 (42)")
+    axes[2].set_ylabel("throttle [1]", fontsize=8)
+    axes[2].legend(fontsize=7)
+    axes[2].grid(True, lw=0.3)
+    axes[-1].set_xlabel("t [s]")
+    fig.suptitle(f"{run.scenario}: thrust vectoring and throttle", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path, ("Gimbal deflections delta_n, delta_m and the throttle: the GNC's commands (orange), the "
+                  "actuator states after the first-order lags of eq. (25) and the limits (blue), and the trim of "
+                  "the base movement, eq. (42) (dashed).")
+
+
+def fig_rcs(run, path: Path) -> tuple[Path, str]:
+    plt = _plt()
+    t = run["t"]
+    fig, axes = plt.subplots(3, 1, figsize=(9, 7), sharex=True, gridspec_kw={"height_ratios": [2, 1, 1]})
+    for i in range(4):
+        axes[0].step(t, run[f"thruster_{i + 1}"] * 0.8 + i, where="post", lw=0.8, label=f"delta_{i + 1}")
+    axes[0].set_yticks([0.4, 1.4, 2.4, 3.4], ["delta_1", "delta_2", "delta_3", "delta_4"])
+    axes[0].set_ylabel("thrusters (on/off)", fontsize=8)
+    axes[1].plot(t, run["roll_cmd"], lw=0.8, color="tab:orange", label="PWPF input u_l")
+    axes[1].step(t, run["roll_deflection"], where="post", lw=0.8, color="tab:blue",
+                 label="PWPF output delta_l (33)")
+    axes[1].set_ylabel("[1]", fontsize=8)
+    axes[1].legend(fontsize=7)
+    axes[2].plot(t, np.degrees(run["p"]), lw=0.8, color="tab:green")
+    axes[2].set_ylabel("roll rate p [deg/s]", fontsize=8)
+    for ax in axes:
+        ax.grid(True, lw=0.3)
+        _phase_lines(ax, run)
+    axes[-1].set_xlabel("t [s]")
+    pulses = int(sum(np.sum(np.diff(run[f"thruster_{i + 1}"]) > 0.5) for i in range(4)))
+    fig.suptitle(f"{run.scenario}: roll RCS ({pulses} thruster pulses)", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path, ("Roll control: the four RCS thruster states delta_1..delta_4 of eq. (32) (top), the PWPF "
+                  "modulator's input u_l and its output, the equivalent deflection delta_l of eq. (33) (middle), "
+                  "and the roll rate p (bottom).  A noise-free symmetric flight needs no roll pulse.")
+
+
+def fig_navigation(run, path: Path) -> tuple[Path, str]:
+    plt = _plt()
+    t = run["t"]
+    fig, axes = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
+    for ax, (pre, what, unit) in zip(axes, (("est_v", "velocity estimate - truth", "m/s"),
+                                            ("meas_", "position measurement - truth", "m"))):
+        for c, axis in zip(("tab:blue", "tab:orange", "tab:green"), ("x", "y", "z")):
+            key = f"{pre}{axis}" if pre == "est_v" else f"meas_{axis}"
+            truth = run[f"v{axis}"] if pre == "est_v" else run[axis]
+            ax.plot(t, run[key] - truth, lw=0.6, color=c, label=f"{axis}")
+        ax.set_ylabel(f"{what} [{unit}]", fontsize=8)
+        ax.legend(fontsize=7, ncol=3)
+        ax.grid(True, lw=0.3)
+        _phase_lines(ax, run)
+    axes[-1].set_xlabel("t [s]")
+    fig.suptitle(f"{run.scenario}: navigation error (local frame)", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path, ("Navigation error in the local frame: the GNC's velocity estimate (IMU + position Kalman filter) "
+                  "minus the true velocity (top) and the position sensor's error (bottom; uniform +-0.3 m when the "
+                  "noise is on).")
+
+
+ENGINEERING_FIGURES = {"attitude": fig_attitude, "gimbals_throttle": fig_gimbals, "rcs_pwpf": fig_rcs,
+                       "navigation_error": fig_navigation}
+"""The single-run figures beyond the paper's: name -> draw(run, path) -> (path, caption)."""
+
+PAPER_CAPTION = "The paper's Figure {n}, drawn from this run."
+
+
 def _html(run_dir: Path, out: Path, run, summary: dict, source: str, drawn: list, failed: list,
-          derived: bool) -> str:
+          derived: bool, engineering: list | None = None) -> str:
     e = html.escape
     status = str(summary.get("status", "-"))
     cls = "status-landed" if status == "landed" else "status-other"
@@ -159,13 +345,25 @@ def _html(run_dir: Path, out: Path, run, summary: dict, source: str, drawn: list
         for topic, n in counts.items():
             parts.append(f"<tr><td><code>{e(topic)}</code></td><td class='num'>{e(_fmt(n))}</td></tr>")
         parts.append("</table>")
-    parts.append("<h2>Figures</h2>")
+    changes = phase_changes(run)
+    if changes:
+        parts.append("<h2>Phase changes</h2><table><tr><th>phase entered</th><th>t [s]</th><th>altitude y [m]</th>"
+                     "<th>x [m]</th></tr>")
+        for name, t, y, x in changes:
+            parts.append(f"<tr><td>{e(name)}</td><td class='num'>{t:.2f}</td><td class='num'>{y:.2f}</td>"
+                         f"<td class='num'>{x:.2f}</td></tr>")
+        parts.append("</table>")
+    if engineering:
+        parts.append("<h2>Engineering figures</h2>")
+        for p, caption in engineering:
+            parts.append(_figure(p, out, caption))
+    parts.append("<h2>Figures of the paper</h2>")
     if not drawn:
         parts.append("<p class='note'>no figure could be drawn</p>")
     for p in drawn:
-        rel = _rel(p, out)
-        parts.append(f"<figure><a href='{e(rel)}'><img src='{e(rel)}' alt='{e(p.stem)}'></a>"
-                     f"<figcaption>{e(p.name)}</figcaption></figure>")
+        num = p.stem[3:5] if p.stem.startswith("fig") else ""
+        caption = (FIGURE_CAPTIONS.get(int(num)) if num.isdigit() else None) or p.stem
+        parts.append(_figure(p, out, caption))
     for n, why in failed:
         parts.append(f"<p class='note'>Figure {n} not drawn: {e(why)}</p>")
     files = [(run_dir / name) for name in ("summary.json", "scenario.yaml", "history.csv", "run.mcap", "run.rrd")]
@@ -182,3 +380,117 @@ def _html(run_dir: Path, out: Path, run, summary: dict, source: str, drawn: list
         parts.append(f"<details><summary>scenario.yaml</summary><pre>{e(scen.read_text())}</pre></details>")
     parts.append("</body></html>\n")
     return "\n".join(parts)
+
+
+# -- campaign (ltv mc) and envelope (ltv envelope) folders ---------------------------------------------------------
+CAMPAIGN_CAPTIONS = {
+    "touchdown_scatter.png": "Touchdown points in the horizontal plane (X along the launch direction, Z to the "
+                             "right), the target (+), the mean landing point and the 1-sigma (solid) and 3-sigma "
+                             "(dashed) ellipses of the sample covariance; in orange the paper's mean and standard "
+                             "deviations (Table 13/14; the paper gives no correlation, so its ellipse is drawn on the "
+                             "axes).",
+    "touchdown_histograms.png": "Histograms of the touchdown time T, speed V and position X, Z over the landed "
+                                "members, with the empirical cumulative distribution (line, right axis) and the "
+                                "paper's mean +- one standard deviation (orange band).",
+    "beam_lateral.png": "Trajectory beam in the vertical plane, y(x), one line per member (Figure 30 / 32); "
+                        "the dashed boxes mark details A and B.",
+    "beam_top.png": "Trajectory beam in the horizontal plane, z(x) (Figure 31 / 35).",
+    "beam_detail_A.png": "Detail A (Figure 33): end of the ascent, start of the horizontal flight.",
+    "beam_detail_B.png": "Detail B (Figure 34): stop over x_d, start of the descent.",
+}
+
+
+def _page(title: str, body: list[str]) -> str:
+    return "\n".join([f"<!DOCTYPE html>\n<html lang='en'><head><meta charset='utf-8'><title>{html.escape(title)}"
+                      f"</title><style>{CSS}</style></head><body>", f"<h1>{html.escape(title)}</h1>", *body,
+                      "</body></html>\n"])
+
+
+def _figure(src: Path, out: Path, caption: str) -> str:
+    e = html.escape
+    rel = _rel(src, out)
+    return (f"<figure><a href='{e(rel)}'><img src='{e(rel)}' alt='{e(src.stem)}'></a>"
+            f"<figcaption><b>{e(src.name)}</b>: {e(caption)}</figcaption></figure>")
+
+
+def _md_table_html(md: str) -> str:
+    """The pipe tables and paragraphs of mc_table.md as HTML (no markdown dependency)."""
+    e = html.escape
+    out, table = [], []
+
+    def flush():
+        if table:
+            rows = [r for r in table if not set(r.replace("|", "").strip()) <= set("-: ")]
+            cells = [[c.strip() for c in r.strip().strip("|").split("|")] for r in rows]
+            h = "".join(f"<th>{e(c)}</th>" for c in cells[0])
+            b = "".join("<tr>" + "".join(f"<td class='num'>{e(c)}</td>" for c in r) + "</tr>" for r in cells[1:])
+            out.append(f"<table><tr>{h}</tr>{b}</table>")
+            table.clear()
+
+    for line in md.splitlines():
+        if line.startswith("|"):
+            table.append(line)
+            continue
+        flush()
+        if line.strip():
+            cls = " class='warning'" if line.lower().startswith("warning") else ""
+            out.append(f"<p{cls}>{e(line)}</p>")
+    flush()
+    return "\n".join(out)
+
+
+def build_campaign_report(folder: Path, out: Path) -> Path:
+    """index.html of an ``ltv mc`` folder: Table 13/14 beside ours, touchdown scatter and ellipses, histograms,
+    beams.  Figures missing from an older folder are drawn from members.csv / trajectories.npz."""
+    from . import montecarlo as M
+
+    summary = json.loads((folder / "mc_summary.json").read_text())
+    rows = M.read_rows(folder / "members.csv") if (folder / "members.csv").is_file() else []
+    out.mkdir(parents=True, exist_ok=True)
+    drawn = M.plot_touchdown(out, summary, rows) if rows else []
+    pngs = [out / n for n in drawn]
+    pngs += [folder / n for n in summary.get("figures") or [] if (folder / n).is_file() and n not in drawn]
+    e = html.escape
+    body = [f"<p>scenario <b>{e(str(summary.get('scenario')))}</b> &middot; {summary.get('runs')} members, "
+            f"{summary.get('landed')} landed &middot; seed {summary.get('seed')} &middot; engine "
+            f"{e(str(summary.get('engine')))}</p>", "<h2>Landing statistics</h2>"]
+    table = folder / "mc_table.md"
+    body.append(_md_table_html(table.read_text() if table.is_file() else M.table_markdown(summary)))
+    warn = M.small_campaign_warning(summary)
+    if warn and not (table.is_file() and "only" in table.read_text()):
+        body.append(f"<p class='warning'>{e(warn)}</p>")
+    body.append("<h2>Figures</h2>")
+    for p in pngs:
+        body.append(_figure(p, out, CAMPAIGN_CAPTIONS.get(p.name, p.stem)))
+    files = [folder / n for n in ("mc_summary.json", "members.csv", "members.parquet", "mc_table.md",
+                                  "trajectories.npz")]
+    body.append("<h2>Files</h2><ul>" + "".join(f"<li><a href='{e(_rel(f, out))}'>{e(f.name)}</a></li>"
+                                               for f in files if f.is_file()) + "</ul>")
+    index = out / "index.html"
+    index.write_text(_page(f"LTV campaign {folder.name}", body), encoding="utf-8")
+    return index
+
+
+def build_envelope_report(folder: Path, out: Path) -> Path:
+    """index.html of an ``ltv envelope`` folder: the envelope figure, the table of points, the files."""
+    from . import envelope as E
+
+    result = json.loads((folder / "envelope.json").read_text())
+    out.mkdir(parents=True, exist_ok=True)
+    e = html.escape
+    body = [f"<pre>{e(E.describe(result))}</pre>"]
+    for png in sorted(folder.glob("envelope_*.png")):
+        body.append(_figure(png, out, "Flight envelope (Figures 26-27): the largest feasible altitude or distance "
+                                      "per speed (and altitude), with the limit that bounds each point."))
+    pts = result.get("points") or []
+    if pts and isinstance(pts[0], dict):
+        keys = list(pts[0].keys())
+        body.append("<h2>Points</h2><table><tr>" + "".join(f"<th>{e(k)}</th>" for k in keys) + "</tr>" +
+                    "".join("<tr>" + "".join(f"<td class='num'>{e(_fmt(p.get(k)))}</td>" for k in keys) + "</tr>"
+                            for p in pts) + "</table>")
+    files = sorted(folder.glob("envelope*.csv")) + [folder / "envelope.json"]
+    body.append("<h2>Files</h2><ul>" + "".join(f"<li><a href='{e(_rel(f, out))}'>{e(f.name)}</a></li>"
+                                               for f in files) + "</ul>")
+    index = out / "index.html"
+    index.write_text(_page(f"LTV flight envelope {folder.name}", body), encoding="utf-8")
+    return index

@@ -116,6 +116,8 @@ class FlightResult:
     @property
     def exit_code(self) -> int:
         """The exit code of ``ltv run`` for this flight: 0 landed, 1 not landed, 130 interrupted."""
+        if self.status == "interrupted":
+            return 130
         if self.status == "aborted":
             interrupted = self.summary.get("failed_node") is None and not self.summary.get("failure")
             return 130 if interrupted else 1
@@ -298,13 +300,26 @@ def _check_seed(seed: int) -> int:
 
 
 # -- flying -----------------------------------------------------------------------
-def _inprocess_progress(t, x, phase, wall):
-    from ltv_gnc.guidance import Phase
+def _inprocess_progress_printer(stream=None):
+    """The in-process engine's progress callback: the line of the ROS engine's printer (in place on a
+    terminal, one line every 10 s of flight and at every phase change otherwise)."""
+    from ltv_engines.ros_engine import progress_printer
 
-    rtf = t / wall if wall > 0 else float("inf")
-    sys.stderr.write(f"\r  t={t:7.2f} s  phase={Phase(int(phase)).name:<10s} alt={x[1]:8.2f} m  "
-                     f"x={x[0]:8.2f} m  rtf={rtf:6.1f}x ")
-    sys.stderr.flush()
+    show = progress_printer(stream or sys.stderr)
+
+    def callback(t, x, phase, wall):
+        show({"t": t, "phase": phase, "y": x[1], "x": x[0], "rtf": t / wall if wall > 0 else float("inf")}, None)
+
+    return callback
+
+
+def _end_progress_line(stream=None) -> None:
+    stream = stream or sys.stderr
+    try:
+        if stream.isatty():
+            stream.write("\n")
+    except (AttributeError, ValueError):
+        pass
 
 
 def fly(scenario: str | Path | Mapping[str, Any], gnc_cmd: str | None = None, seed: int | None = 0,
@@ -357,6 +372,7 @@ def fly(scenario: str | Path | Mapping[str, Any], gnc_cmd: str | None = None, se
         raise ScenarioError(f"gnc: {opts['gnc']!r} is not one of builtin, external")
     cfg = resolve_scenario(scenario, overrides)
     seed = _check_seed(cfg["run"]["seed"] if seed is None else seed)
+    cfg["run"] = {**cfg["run"], "seed": seed}  # the saved scenario.yaml flies this very flight again
     if engine != "ros" and (opts["gnc"] != "builtin" or gnc_cmd or mode != "lockstep"):
         raise ScenarioError("--gnc, --gnc-cmd and --mode need --engine ros")
     from ltv_engines.summary import default_run_dir, write_atomic
@@ -368,13 +384,13 @@ def fly(scenario: str | Path | Mapping[str, Any], gnc_cmd: str | None = None, se
         from ltv_engines.inprocess import fly as fly_system
         from ltv_engines.summary import summarise, write_outputs
 
-        callback = _inprocess_progress if progress is True else (progress or None)
+        callback = _inprocess_progress_printer() if progress is True else (progress or None)
         system, rngs = build(cfg, seed, disperse=disperse)
         result = fly_system(system, rngs, progress=callback, record_every=cfg["run"]["record_every"])
         if progress is True:
-            sys.stderr.write("\n")
+            _end_progress_line()
         summary = summarise(cfg, system, result, engine, seed)
-        write_outputs(run_dir, summary, result)
+        _write_inprocess_folder(run_dir, cfg, summary, result)
     else:
         from ltv_engines.ros_engine import progress_printer, summarise_graph
         from ltv_engines.orchestrator import run_graph
@@ -384,10 +400,33 @@ def fly(scenario: str | Path | Mapping[str, Any], gnc_cmd: str | None = None, se
                           gnc_timeout_s=opts["gnc_timeout_s"], gnc_wait_s=opts["gnc_wait_s"], progress=callback,
                           domain=opts["domain"])
         if progress is True:
-            sys.stderr.write("\n")
+            _end_progress_line()
         summary = summarise_graph(cfg, seed, graph, mode, "external" if gnc_cmd else opts["gnc"], disperse)
         write_atomic(run_dir / SUMMARY_FILE, json.dumps(summary, indent=2) + "\n")
     return FlightResult.from_summary(summary, run_dir)
+
+
+def _write_inprocess_folder(run_dir: Path, cfg: dict, summary: dict, result) -> None:
+    """The in-process run folder: what a graph run writes (scenario.yaml, run.mcap, logs/) plus history.csv."""
+    import time as _time
+
+    from ltv_engines.orchestrator import dump_scenario
+    from ltv_engines.recording import write_recording
+    from ltv_engines.summary import write_outputs
+
+    run_dir.mkdir(parents=True, exist_ok=True)
+    dump_scenario(cfg, run_dir / "scenario.yaml")
+    logs = run_dir / "logs"
+    logs.mkdir(exist_ok=True)
+    t0 = _time.perf_counter()
+    count = write_recording(run_dir / "run.mcap", result.history, summary)
+    summary["recording"] = str(run_dir / "run.mcap")
+    summary["recorded_messages_total"] = count
+    write_outputs(run_dir, summary, result)
+    (logs / "inprocess.log").write_text(
+        f"in-process engine: {cfg['name']} seed {summary['seed']}: {summary['status']} after "
+        f"{summary['sim_time_s']:.2f} s of flight in {summary['wall_time_s']:.2f} s; "
+        f"run.mcap rebuilt from the history ({count} messages, {_time.perf_counter() - t0:.2f} s)\n")
 
 
 def campaign(scenario: str | Path | Mapping[str, Any], runs: int, seed: int = 0, engine: str = "batch",

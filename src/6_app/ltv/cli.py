@@ -11,30 +11,66 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 
-from .commands.common import EXIT_BAD_INPUT, EXIT_INTERRUPTED
+from .commands.common import EXIT_BAD_INPUT, EXIT_CODES_HELP, EXIT_INTERRUPTED, HelpFormatter
 from ltv_assembly.scenario import ScenarioError
 
-COMMANDS = ("run", "trim", "linearize", "figures", "replay", "report", "mc", "envelope")
+COMMANDS = ("run", "trim", "linearize", "figures", "replay", "report", "mc", "envelope", "keys")
+
+
+def version() -> str:
+    try:
+        from importlib.metadata import version as dist_version
+
+        return dist_version("ltv-sil")
+    except Exception:  # noqa: BLE001 - not installed as a distribution (a bare source tree)
+        return "unknown"
 
 
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="ltv", description="Launcher Testing Vehicle software-in-the-loop simulator")
-    sub = p.add_subparsers(dest="command", required=True)
+    p = argparse.ArgumentParser(prog="ltv", description="Launcher Testing Vehicle software-in-the-loop simulator. "
+                                "'ltv COMMAND --help' documents each command; 'ltv keys' lists the scenario keys.",
+                                epilog=EXIT_CODES_HELP, formatter_class=HelpFormatter)
+    p.add_argument("--version", action="version", version=f"%(prog)s {version()}")
+    sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for name in COMMANDS:
         importlib.import_module(f"ltv.commands.{name}").add_parser(sub)
+    for sp in sub.choices.values():  # every command documents the exit codes
+        if not sp.epilog:
+            sp.epilog = EXIT_CODES_HELP
+        if sp.formatter_class is argparse.HelpFormatter:
+            sp.formatter_class = HelpFormatter
     return p
 
 
+def _quiet_broken_pipe() -> None:
+    """``ltv trim ... | head``: the reader went away; leave without a traceback."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError):
+        pass
+
+
 def main(argv: list[str] | None = None) -> int:
+    import warnings
+
+    # rclpy's executor, torn down by Ctrl-C, leaves a never-awaited coroutine behind: noise, not news
+    warnings.filterwarnings("ignore", message="coroutine 'await_or_execute' was never awaited", category=RuntimeWarning)
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        return args.func(args)
+        code = args.func(args)
+        sys.stdout.flush()
+        return code
     except ScenarioError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except BrokenPipeError:
+        _quiet_broken_pipe()
+        return 0
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED

@@ -1,9 +1,33 @@
 """Helpers shared by the ``ltv`` sub-commands."""
 from __future__ import annotations
 
+import argparse
+import sys
+
 from ltv_assembly.scenario import ScenarioError
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
+
+EXIT_CODES_HELP = """exit codes:
+  0    success (the flight landed; every --assert holds)
+  1    a flight that did not land (crashed, fuel exhausted, timeout, a node died) or a failed --assert
+  2    bad input: unknown scenario key, value out of range, bad option (nothing is flown, no run folder)
+  130  interrupted (Ctrl-C); the recording is closed and complete"""
+
+SET_HELP = ("override a scenario value, e.g. --set mission.speed_mps=12 (repeatable; "
+            "'ltv keys' lists the keys with units and ranges)")
+SCENARIO_HELP = "scenario YAML file, e.g. scenarios/case1.yaml"
+
+
+class HelpFormatter(argparse.RawDescriptionHelpFormatter, argparse.ArgumentDefaultsHelpFormatter):
+    """Keeps the line breaks of descriptions and epilogs (the exit-code table)."""
+
+    def _get_help_string(self, action):  # no "(default: None)" noise; most helps state their default
+        help_text = action.help or ""
+        if "%(default)" in help_text or "default" in help_text or action.default in (None, False, [], "",
+                                                                                      argparse.SUPPRESS):
+            return help_text
+        return help_text + " (default: %(default)s)"
 
 
 def parse_set(values: list[str]) -> dict:
@@ -20,3 +44,9 @@ def parse_set(values: list[str]) -> dict:
     return out
 
 
+def is_tty(stream=None) -> bool:
+    stream = stream or sys.stderr
+    try:
+        return stream.isatty()
+    except (AttributeError, ValueError):
+        return False

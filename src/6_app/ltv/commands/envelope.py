@@ -10,7 +10,7 @@ from pathlib import Path
 
 from ltv_assembly.scenario import load
 
-from .common import EXIT_OK, parse_set
+from .common import EXIT_OK, parse_set, SET_HELP
 
 
 def cmd_envelope(args) -> int:
@@ -22,6 +22,14 @@ def cmd_envelope(args) -> int:
     speeds = env.parse_list(args.speeds, "speeds")
     altitudes = env.parse_list(args.altitudes, "altitudes") if kind == "distance" else None
     env._check(cfg, kind, speeds, altitudes, args.candidates, args.rounds, args.workers, args.braking)
+    points = len(speeds) * (len(altitudes) if altitudes else 1)
+    flights = points * args.candidates * args.rounds * (3 if args.braking == "best" else 1)
+    if not args.quiet:
+        import sys
+
+        print(f"envelope: {points} point(s) x {args.candidates} candidates x {args.rounds} rounds"
+              + (" x 3 braking rules" if args.braking == "best" else "") + f" = up to {flights} flights "
+              f"(batch engine; each point's candidates fly together)", file=sys.stderr)
     out = Path(args.out) if args.out else default_run_dir(f"{cfg['name']}-envelope")
     result = env.run_envelope(cfg, out, speeds, altitudes, candidates=args.candidates, rounds=args.rounds,
                               braking_rule=args.braking, workers=args.workers, scheduler=args.scheduler,
@@ -48,6 +56,6 @@ def add_parser(sub) -> None:
     p.add_argument("--workers", type=int, default=1, help="Dask worker processes (default 1: in this process)")
     p.add_argument("--scheduler", metavar="ADDRESS", help="an existing Dask scheduler")
     p.add_argument("--out", help="output folder (default runs/<scenario>-envelope-<timestamp>/)")
-    p.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE", help="override a scenario value")
+    p.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE", help=SET_HELP)
     p.add_argument("--quiet", action="store_true", help="no progress line")
     p.set_defaults(func=cmd_envelope)

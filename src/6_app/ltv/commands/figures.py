@@ -46,7 +46,9 @@ def cmd_figures(args) -> int:
         else:
             if not args.run_dirs:
                 raise ValueError("give one or more run folders (from 'ltv run SCENARIO --out DIR'), or --paper")
-            runs = [F.load_run(d) for d in args.run_dirs]
+            from ltv_tools.report import load_run_any
+
+            runs = [load_run_any(Path(d))[0] for d in args.run_dirs]  # history.csv, or rebuilt from run.mcap
             names = [r.name for r in runs]
             written = []
             for r in runs:
@@ -67,7 +69,8 @@ def cmd_figures(args) -> int:
 
 def add_parser(sub) -> None:
     f = sub.add_parser("figures", help="draw the paper's figures (PNG) from run folders, or fly and draw them all")
-    f.add_argument("run_dirs", nargs="*", metavar="RUN_DIR", help="run folder(s) written by 'ltv run --out'")
+    f.add_argument("run_dirs", nargs="*", metavar="RUN_DIR",
+                   help="run folder(s) written by 'ltv run' (either engine: history.csv or run.mcap)")
     f.add_argument("--out", help="output folder (default: RUN_DIR/figures; with --paper: runs/paper_figures)")
     f.add_argument("--paper", action="store_true",
                    help="fly case1, case2, case2_wind, case2_turbulence in process and draw Figures "

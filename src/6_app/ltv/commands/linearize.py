@@ -34,9 +34,11 @@ import numpy as np
 
 from ltv_assembly.scenario import load
 
-from .common import EXIT_FAILED, EXIT_OK, parse_set
+from .common import EXIT_FAILED, EXIT_OK, parse_set, SET_HELP
 
 LOOPS = ("open", "paper", "lqr", "lqr_pointwise", "paper_actuators", "lqr_actuators")
+PAPER_FIGURES = {"vertical": (9, 10), "lateral": (11, 12), "horizontal": (17, 18)}
+"""The paper's figures of each channel: (open loop A, closed loop A - BK)."""
 CHANNEL_TITLE = {
     "vertical": "longitudinal, ascending/descending (Table 3)",
     "horizontal": "longitudinal, horizontal evolution (Table 5)",
@@ -145,7 +147,9 @@ def plot_channel(path: Path, name: str, channel: str, rows: list[tuple]) -> None
     fig, axes = plt.subplots(2, 2, figsize=(13, 9), layout="constrained")
     t_all = np.array([r[0] for r in sel])
     vmin, vmax = float(t_all.min()), float(t_all.max())
-    panels = (("open", "open loop: eigenvalues of A"), ("paper", "closed loop A - BK, paper's gains"),
+    f_open, f_closed = PAPER_FIGURES[channel]
+    panels = (("open", f"open loop: eigenvalues of A (paper Figure {f_open})"),
+              ("paper", f"closed loop A - BK, paper's gains (paper Figure {f_closed})"),
               ("lqr", "closed loop A - BK, LQR gains (fixed)"))
     sc = None
     for ax, (loop, title) in zip(axes.ravel()[:3], panels):
@@ -155,23 +159,32 @@ def plot_channel(path: Path, name: str, channel: str, rows: list[tuple]) -> None
         ax.axhline(0.0, color="k", lw=0.5)
         ax.set_xlabel("Re(lambda) [1/s]")
         ax.set_ylabel("Im(lambda) [rad/s]")
-        ax.set_title(title)
         ax.grid(True, alpha=0.3)
-        if loop != "open":
-            ax.set_xscale("symlog", linthresh=1.0)
+        if loop != "open":  # a linear axis on the slow eigenvalues; the fast real ones are counted, not squeezed
+            lo = float(np.percentile(pts[:, 1], 10))
+            left = min(lo * 1.1, -0.5)
+            far = int(np.sum(pts[:, 1] < left))
+            ax.set_xlim(left, max(0.2, 0.05 * abs(left)))
+            if far:
+                title += f"\n({far} fast real eigenvalue samples left of {left:.1f} 1/s not shown; min " \
+                         f"{pts[:, 1].min():.1f} 1/s)"
+        ax.set_title(title, fontsize=9)
     fig.colorbar(sc, ax=axes, label="time [s] (scatter panels)", shrink=0.6)
     ax = axes.ravel()[3]
-    styles = {"open": ("tab:red", "-"), "paper": ("tab:blue", "-"), "lqr": ("tab:green", "-"),
-              "lqr_pointwise": ("tab:olive", ":"), "paper_actuators": ("tab:blue", "--"),
-              "lqr_actuators": ("tab:green", "--")}
-    for loop in LOOPS:
+    # the paper's gains drawn last, thick and on top: they used to hide under the LQR lines
+    styles = {"open": ("tab:red", "-", 1.2, 2), "lqr": ("tab:green", "-", 1.0, 3),
+              "lqr_pointwise": ("tab:olive", ":", 1.0, 3), "lqr_actuators": ("tab:green", "--", 1.0, 3),
+              "paper": ("tab:blue", "-", 2.6, 5), "paper_actuators": ("tab:blue", "--", 2.0, 4)}
+    for loop in sorted(LOOPS, key=lambda lp: styles[lp][3]):
         by_t: dict = {}
         for r in sel:
             if r[3] == loop:
                 by_t[r[0]] = max(by_t.get(r[0], -np.inf), r[5])
         ts = sorted(by_t)
-        color, ls = styles[loop]
-        ax.plot(ts, [by_t[t] for t in ts], color=color, ls=ls, label=loop)
+        color, ls, lw, z = styles[loop]
+        ax.plot(ts, [by_t[t] for t in ts], color=color, ls=ls, lw=lw, zorder=z, alpha=0.9,
+                label=loop + (" (paper Fig. %d)" % (f_open if loop == "open" else f_closed)
+                              if loop in ("open", "paper") else ""))
     ax.axhline(0.0, color="k", lw=0.8)
     ax.set_xlabel("time [s]")
     ax.set_ylabel("max Re(lambda) [1/s]")
@@ -229,5 +242,5 @@ def add_parser(sub) -> None:
     p.add_argument("scenario", help="scenario YAML file, e.g. scenarios/case1.yaml")
     p.add_argument("--out", help="output folder (default runs/<name>-linearize)")
     p.add_argument("--step", type=float, default=1.0, help="sampling interval along the trajectory [s] (default 1)")
-    p.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE")
+    p.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE", help=SET_HELP)
     p.set_defaults(func=cmd_linearize)

@@ -6,7 +6,7 @@ from pathlib import Path
 
 from ltv_assembly.scenario import ScenarioError, load
 
-from .common import EXIT_FAILED, EXIT_OK, parse_set
+from .common import EXIT_FAILED, EXIT_OK, parse_set, SET_HELP
 
 try:  # the CI gates (ltv/gates.py) are optional
     from ltv_tools.gates import add_gate_arguments, apply_gates
@@ -78,7 +78,7 @@ def add_parser(sub) -> None:
     p.add_argument("--only", type=int, metavar="I",
                    help="re-fly member I alone (same seed and dispersion) through the ROS graph and record its "
                         "run.mcap; with --out the campaign folder, its touchdown is compared with row I")
-    p.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE", help="override a scenario value")
+    p.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE", help=SET_HELP)
     p.add_argument("--no-plots", action="store_true", help="skip the trajectory-beam figures")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     if add_gate_arguments is not None:

@@ -152,7 +152,7 @@ def _gnc_check(args, recording) -> int:
 
 def add_parser(sub) -> None:
     r = sub.add_parser("replay", help="replay a recording (run.mcap): into Rerun, onto ROS 2, or through a GNC",
-                       description=__doc__.split("\n\n", 1)[1], formatter_class=_Formatter)
+                       description=__doc__.split("\n\n", 1)[1].replace("``", "'"), formatter_class=_Formatter)
     r.add_argument("recording", metavar="RUN.mcap", help="recording (or a run folder holding run.mcap)")
     g = r.add_argument_group("Rerun")
     g.add_argument("--rerun", nargs="?", const="", metavar="OUT.rrd",
@@ -183,4 +183,4 @@ def add_parser(sub) -> None:
 
 
 class _Formatter(argparse.RawDescriptionHelpFormatter):
-    pass
+    """Keeps the bullet list of the description as written (its reST ``markup`` is turned into quotes)."""

@@ -6,22 +6,43 @@ from pathlib import Path
 
 from ltv_assembly.scenario import ScenarioError, load
 
-from .common import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK, parse_set
+from .common import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK, parse_set, SET_HELP
 
 
-def _progress(t, x, phase, wall):
-    from ltv_gnc.guidance import Phase
+REALTIME_P99_WARN_MS = 2.0
+"""Real-time mode: a node whose timer jitter p99 exceeds this, or that missed a deadline, is warned about."""
 
-    rtf = t / wall if wall > 0 else float("inf")
-    sys.stderr.write(f"\r  t={t:7.2f} s  phase={Phase(int(phase)).name:<10s} alt={x[1]:8.2f} m  "
-                     f"x={x[0]:8.2f} m  rtf={rtf:6.1f}x ")
-    sys.stderr.flush()
+
+def realtime_warnings(summary: dict, p99_limit_ms: float = REALTIME_P99_WARN_MS) -> list[str]:
+    """Console warnings for a degraded real-time run (the numbers are in summary.json ``timing``)."""
+    out = []
+    for node, t in sorted((summary.get("timing") or {}).items()):
+        if not isinstance(t, dict):
+            continue
+        p99, missed = t.get("jitter_p99_ms"), t.get("missed_deadlines") or 0
+        if (p99 is not None and p99 > p99_limit_ms) or missed:
+            out.append(f"warning: real time degraded on node {node}: timer jitter p99 {p99:.1f} ms, max "
+                       f"{t.get('jitter_max_ms', float('nan')):.1f} ms, {missed} missed deadline(s) "
+                       f"(the flight is not the lockstep one; see summary.json 'timing')")
+    return out
+
+
+def _fix_rerun_scenario(args) -> None:
+    """``ltv run --rerun scenarios/case1.yaml``: the optional value of --rerun took the scenario."""
+    rerun = getattr(args, "rerun", None)
+    if args.scenario is None and rerun and rerun.lower().endswith((".yaml", ".yml")):
+        args.scenario, args.rerun = rerun, ""
+    if args.scenario is None:
+        raise ScenarioError("give a scenario file, e.g. ltv run scenarios/case1.yaml")
+    if rerun and args.rerun and not args.rerun.lower().endswith(".rrd"):
+        raise ScenarioError(f"--rerun {args.rerun!r}: expected an output file ending in .rrd (or nothing)")
 
 
 def cmd_run(args) -> int:
     from ltv.api import fly
     from ltv_tools.gates import apply_gates, unknown_paths
 
+    _fix_rerun_scenario(args)
     assertions = getattr(args, "assertions", None) or []
     bad = unknown_paths(assertions)  # a typo in a gate costs no flight
     if bad:
@@ -37,6 +58,9 @@ def cmd_run(args) -> int:
     summary, run_dir = result.summary, result.run_dir
     if args.engine == "ros" and summary.get("failure"):
         print(f"error: {summary['failure']} (logs in {run_dir / 'logs'})", file=sys.stderr)
+    if summary.get("mode") == "realtime":
+        for w in realtime_warnings(summary):
+            print(w, file=sys.stderr)
     print(summary_line(summary))
     print(f"run folder: {run_dir}")
     code = result.exit_code
@@ -51,6 +75,8 @@ def cmd_run(args) -> int:
 def summary_line(summary: dict) -> str:
     td = summary["touchdown"]
     line = f"{summary['status']}: "
+    if summary["status"] == "interrupted":
+        line += f"by Ctrl-C at t = {summary.get('sim_time_s') or 0.0:.2f} s of flight  "
     if td:
         line += (f"T={td['time_s']:.2f} s  V={td['speed_mps']:.3f} m/s  X={td['x_m']:.3f} m  Z={td['z_m']:.3f} m  "
                  f"landing error {summary['landing_error_m']:.3f} m  ")
@@ -62,8 +88,9 @@ def summary_line(summary: dict) -> str:
 
 
 def add_parser(sub) -> None:
-    r = sub.add_parser("run", help="fly a scenario")
-    r.add_argument("scenario", help="scenario YAML file, e.g. scenarios/case1.yaml")
+    r = sub.add_parser("run", help="fly a scenario", description="Fly one scenario and write its run folder "
+                       "(summary.json, scenario.yaml, run.mcap, logs/; history.csv with --engine inprocess).")
+    r.add_argument("scenario", nargs="?", help="scenario YAML file, e.g. scenarios/case1.yaml")
     r.add_argument("--engine", default="ros", choices=["inprocess", "ros"],
                    help="ros: every block its own ROS 2 node process (default); inprocess: all blocks in one loop")
     r.add_argument("--mode", default="lockstep", choices=["lockstep", "realtime"],
@@ -77,12 +104,11 @@ def add_parser(sub) -> None:
                    help="how long to wait for an external GNC to appear (default 60)")
     r.add_argument("--out", help="run folder (default runs/<scenario>-<timestamp>/)")
     r.add_argument("--seed", type=int, help="random seed (default: the scenario's run.seed)")
-    r.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE", help="override a scenario value")
+    r.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE", help=SET_HELP)
     r.add_argument("--disperse", action="store_true", help="draw the section 6.3 parameter dispersion from the seed")
     r.add_argument("--quiet", action="store_true", help="no progress line")
     r.add_argument("--rerun", nargs="?", const="", metavar="OUT.rrd",
-                   help="ros engine: record a Rerun visualisation live (default RUN_DIR/run.rrd; "
-                        "give the option after SCENARIO)")
+                   help="ros engine: record a Rerun visualisation live (default RUN_DIR/run.rrd)")
     r.add_argument("--serve", action="store_true",
                    help="with --rerun: serve Rerun's web viewer on 127.0.0.1 during (and after) the flight")
     r.add_argument("--web-port", type=int, default=0, metavar="PORT",

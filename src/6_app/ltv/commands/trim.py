@@ -3,11 +3,12 @@ from __future__ import annotations
 
 import json
 import math
+import sys
 from pathlib import Path
 
 from ltv_assembly.scenario import load
 
-from .common import EXIT_OK, parse_set
+from .common import EXIT_OK, SCENARIO_HELP, SET_HELP, parse_set
 
 
 def cmd_trim(args) -> int:
@@ -23,7 +24,7 @@ def cmd_trim(args) -> int:
     masses = [veh.mass_initial_kg - f * veh.propellant_kg for f in (0.0, 0.25, 0.5, 0.75, 1.0)]
     print(f"# base movement (40)-(42) for {cfg['name']}: altitude {ms.altitude_m:g} m")
     print(f"{'evolution':<11s}{'Vx':>6s}{'Vy':>6s}{'mass':>8s}{'q3':>11s}{'theta_deg':>11s}"
-          f"{'delta_T=u_T0':>14s}{'delta_n=u_n0_deg':>18s}")
+          f"{'delta_T=u_T0':>14s}{'delta_n=u_n0_deg':>18s}  status")
     rows = []
     for name, vx, vy in points:
         for m in masses:
@@ -31,18 +32,30 @@ def cmd_trim(args) -> int:
             rows.append({"evolution": name, "vx": vx, "vy": vy, "mass_kg": m, "q3": tr.q3, "pitch_deg":
                          math.degrees(tr.pitch_rad), "throttle": tr.throttle, "gimbal_n_deg": math.degrees(tr.gimbal_n_rad),
                          "converged": tr.converged})
-            print(f"{name:<11s}{vx:6.1f}{vy:6.1f}{m:8.1f}{tr.q3:11.6f}{math.degrees(tr.pitch_rad):11.4f}"
-                  f"{tr.throttle:14.5f}{math.degrees(tr.gimbal_n_rad):18.5f}")
+            if tr.converged:
+                print(f"{name:<11s}{vx:6.1f}{vy:6.1f}{m:8.1f}{tr.q3:11.6f}{math.degrees(tr.pitch_rad):11.4f}"
+                      f"{tr.throttle:14.5f}{math.degrees(tr.gimbal_n_rad):18.5f}  ok")
+            else:  # no numbers: the last Newton iterate is not an equilibrium
+                print(f"{name:<11s}{vx:6.1f}{vy:6.1f}{m:8.1f}{'-':>11s}{'-':>11s}{'-':>14s}{'-':>18s}  NOT CONVERGED")
+    bad = [r for r in rows if not r["converged"]]
     if args.json:
         Path(args.json).write_text(json.dumps(rows, indent=2) + "\n")
+    if bad:
+        print(f"# {len(bad)} of {len(rows)} rows did not converge: no base movement there "
+              f"(the rows marked NOT CONVERGED)", file=sys.stderr)
     return EXIT_OK
 
 
 
 
 def add_parser(sub) -> None:
-    t = sub.add_parser("trim", help="print the base movement (40)-(42) along a scenario")
-    t.add_argument("scenario")
-    t.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE")
-    t.add_argument("--json", help="also write the table as JSON")
+    t = sub.add_parser("trim", help="print the base movement (40)-(42) along a scenario",
+                       description="The base movement of eqs. (40)-(42) (trim pitch q3, throttle delta_T, gimbal "
+                                   "delta_n) for each evolution of the scenario at five masses from full to dry. "
+                                   "A row where Newton's method did not converge (no equilibrium exists, e.g. "
+                                   "the thrust cannot hold the dry vehicle's drag) is marked NOT CONVERGED, "
+                                   "with no numbers, and counted on stderr.")
+    t.add_argument("scenario", help=SCENARIO_HELP)
+    t.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE", help=SET_HELP)
+    t.add_argument("--json", metavar="FILE", help="also write the table as JSON to FILE")
     t.set_defaults(func=cmd_trim)
