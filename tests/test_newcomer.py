@@ -397,15 +397,15 @@ def test_readme_case1_figures_match_a_fresh_run(case1_inprocess):
 
 
 def test_readme_open_loop_eigenvalue_matches_linearize(tmp_path):
-    proc = ltv("linearize", "scenarios/case1.yaml", "--out", tmp_path / "lin", "--step", "2")
+    proc = ltv("linearize", "scenarios/case1.yaml", "--out", tmp_path / "lin")
     assert proc.returncode == 0, proc.stderr
     rows = list(csv_rows(tmp_path / "lin" / "eigenvalues.csv"))
     open_max = max(float(r["re_per_s"]) for r in rows if r["loop"] == "open")
     paper_max = max(float(r["re_per_s"]) for r in rows if r["loop"] == "paper")
     readme_open = _readme_number(r"max Re \+([\d.]+) 1/s in case 1")
     readme_paper = _readme_number(r"paper's gains \(max Re −([\d.]+) 1/s\)")
-    assert abs(open_max - readme_open) <= 0.01, open_max  # the README gives two decimals; --step 2 samples less
-    assert paper_max < 0 and abs(-paper_max - readme_paper) <= 0.02, paper_max
+    assert abs(open_max - readme_open) <= 0.0005 + 1e-9, open_max  # the README gives three decimals
+    assert paper_max < 0 and abs(-paper_max - readme_paper) <= 0.0005 + 1e-9, paper_max
 
 
 def csv_rows(path):
