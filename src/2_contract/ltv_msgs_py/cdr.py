@@ -26,3 +26,167 @@ def array_data(raw) -> tuple:
     (n_data,) = _U32.unpack_from(b, off)
     off = (off + 4 + 7) & ~7
     return struct.unpack_from(f"<{n_data}d", b, off)
+
+
+# -- one codec for the hot paths: bytes in, bytes out (no message objects) ------------------
+# Plain CDR (XCDR1), little endian, as rmw_fastrtps serialises: a 4-byte encapsulation header
+# (0x00 0x01 0x00 0x00), then the fields in declaration order, each aligned to its own size
+# (counted from the end of the header); strings are a uint32 length (with the NUL) + bytes + NUL;
+# sequences a uint32 count + the elements.  tests/test_cdr.py checks every encoder byte for byte
+# against rclpy.serialization.serialize_message and every decoder against deserialize_message.
+_HEADER = b"\x00\x01\x00\x00"
+_I32U32 = struct.Struct("<iI")
+_NS = 1_000_000_000
+
+
+class _Writer:
+    __slots__ = ("parts", "n")
+
+    def __init__(self):
+        self.parts = [_HEADER]
+        self.n = 0  # bytes after the encapsulation header
+
+    def align(self, k: int) -> None:
+        pad = (-self.n) % k
+        if pad:
+            self.parts.append(b"\x00" * pad)
+            self.n += pad
+
+    def put(self, fmt: str, *values, align: int) -> None:
+        self.align(align)
+        b = struct.pack("<" + fmt, *values)
+        self.parts.append(b)
+        self.n += len(b)
+
+    def string(self, s: str) -> None:
+        b = s.encode() + b"\x00"
+        self.put("I", len(b), align=4)
+        self.parts.append(b)
+        self.n += len(b)
+
+    def bytes(self) -> bytes:
+        return b"".join(self.parts)
+
+
+def stamp_parts(t: float) -> tuple[int, int]:
+    """(sec, nanosec) of simulated time ``t`` [s], as :func:`ltv_msgs_py.ros.to_stamp` writes it."""
+    return divmod(int(round(t * 1e9)), _NS)
+
+
+def _header(w: _Writer, t: float, frame_id: str) -> None:
+    sec, nsec = stamp_parts(t)
+    w.put("iI", sec, nsec, align=4)
+    w.string(frame_id)
+
+
+def encode_array(label: str, values) -> bytes:
+    """A std_msgs/Float64MultiArray with one labelled dimension (size = stride = len(values))."""
+    n = len(values)
+    w = _Writer()
+    w.put("I", 1, align=4)
+    w.string(label)
+    w.put("III", n, n, 0, align=4)  # size, stride, then layout.data_offset
+    w.put("I", n, align=4)
+    w.put(f"{n}d", *values, align=8)
+    return w.bytes()
+
+
+def encode_imu(t: float, frame_id: str, quaternion, body_rates, specific_force) -> bytes:
+    """A sensor_msgs/Imu; covariances all zero but element 0 = -1 ("not provided")."""
+    w = _Writer()
+    _header(w, t, frame_id)
+    unknown = (-1.0,) + (0.0,) * 8
+    w.put("4d9d3d9d3d9d", *quaternion, *unknown, *body_rates, *unknown, *specific_force, *unknown, align=8)
+    return w.bytes()
+
+
+def encode_pose(t: float, frame_id: str, position, quaternion) -> bytes:
+    """A geometry_msgs/PoseStamped."""
+    w = _Writer()
+    _header(w, t, frame_id)
+    w.put("3d4d", *position, *quaternion, align=8)
+    return w.bytes()
+
+
+def encode_clock(t: float) -> bytes:
+    """A rosgraph_msgs/Clock."""
+    sec, nsec = stamp_parts(t)
+    return _HEADER + _I32U32.pack(sec, nsec)
+
+
+class _Reader:
+    __slots__ = ("b", "off")
+
+    def __init__(self, raw):
+        if len(raw) < 4 or raw[1] != 1:
+            raise ValueError("not little-endian CDR")
+        self.b = memoryview(raw)[4:]
+        self.off = 0
+
+    def get(self, fmt: str, size: int, align: int) -> tuple:
+        self.off = (self.off + align - 1) & ~(align - 1)
+        try:
+            v = struct.unpack_from("<" + fmt, self.b, self.off)
+        except struct.error as exc:  # too short: not a message of this type
+            raise ValueError(f"truncated CDR message ({exc})") from None
+        self.off += size
+        return v
+
+    def string(self) -> str:
+        (n,) = self.get("I", 4, 4)
+        if n < 1 or self.off + n > len(self.b):
+            raise ValueError(f"string of {n} bytes does not fit the message")
+        s = bytes(self.b[self.off:self.off + n - 1]).decode("utf-8", "replace")
+        self.off += n
+        return s
+
+
+def decode_array(raw) -> tuple[list[tuple[str, int, int]], int, tuple]:
+    """(dims as (label, size, stride), data_offset, data) of a serialized Float64MultiArray.
+
+    Raises ValueError (struct.error is one) on bytes that are not such a message."""
+    r = _Reader(raw)
+    (n_dims,) = r.get("I", 4, 4)
+    if n_dims > 64:
+        raise ValueError(f"{n_dims} layout dimensions")
+    dims = []
+    for _ in range(n_dims):
+        label = r.string()
+        size, stride = r.get("II", 8, 4)
+        dims.append((label, size, stride))
+    (data_offset, n) = r.get("II", 8, 4)
+    if n * 8 > len(r.b):
+        raise ValueError(f"{n} values do not fit the message")
+    return dims, data_offset, r.get(f"{n}d", 8 * n, 8)
+
+
+def _time(r: _Reader) -> tuple[int, int]:
+    sec, nsec = r.get("iI", 8, 4)
+    if nsec >= _NS:
+        raise ValueError(f"nanosec {nsec} is not below 1e9")
+    return sec, nsec
+
+
+def decode_header(r: _Reader) -> tuple[int, int, str]:
+    sec, nsec = _time(r)
+    return sec, nsec, r.string()
+
+
+def decode_imu(raw) -> tuple[int, int, str, tuple, tuple, tuple]:
+    """(sec, nanosec, frame_id, quaternion (x, y, z, w), angular velocity, linear acceleration)."""
+    r = _Reader(raw)
+    sec, nsec, frame = decode_header(r)
+    v = r.get("4d9d3d9d3d9d", 8 * 37, 8)
+    return sec, nsec, frame, v[0:4], v[13:16], v[25:28]
+
+
+def decode_pose(raw) -> tuple[int, int, str, tuple, tuple]:
+    """(sec, nanosec, frame_id, position, quaternion (x, y, z, w))."""
+    r = _Reader(raw)
+    sec, nsec, frame = decode_header(r)
+    v = r.get("3d4d", 56, 8)
+    return sec, nsec, frame, v[0:3], v[3:7]
+
+
+def decode_clock(raw) -> tuple[int, int]:
+    return _time(_Reader(raw))
