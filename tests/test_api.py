@@ -136,7 +136,9 @@ def test_campaign_calls_run_campaign(tmp_path, monkeypatch):
     fake = types.ModuleType("ltv_tools.montecarlo")
     fake.run_campaign = run_campaign
     monkeypatch.setitem(sys.modules, "ltv_tools.montecarlo", fake)
-    monkeypatch.setattr(ltv, "montecarlo", fake, raising=False)
+    import ltv_tools
+
+    monkeypatch.setattr(ltv_tools, "montecarlo", fake, raising=False)
     c = campaign(CASE1, 3, seed=7, workers=2, out=tmp_path / "mc", overrides={"mission.speed_mps": 9.0},
                  batch_size=16)
     ((cfg, runs, seed, out, engine, workers, batch_size),) = calls
