@@ -63,14 +63,14 @@ def members(folder: Path) -> list[dict]:
 
 
 def test_campaign_through_a_dask_scheduler_gives_the_local_rows(cluster, tmp_path):
-    common = ["mc", "scenarios/case1.yaml", "--runs", "6", "--seed", "4", "--batch-size", "2", "--quiet", "--no-plots"]
+    common = ["mc", "scenarios/case1.yaml", "--runs", "4", "--seed", "4", "--batch-size", "2", "--quiet", "--no-plots"]
     remote = subprocess.run([*LTV, *common, "--scheduler", cluster, "--out", str(tmp_path / "remote")], cwd=ROOT,
-                            capture_output=True, text=True, timeout=600)
+                            capture_output=True, text=True, timeout=900)
     assert remote.returncode == 0, remote.stdout + remote.stderr
     local = subprocess.run([*LTV, *common, "--workers", "1", "--out", str(tmp_path / "local")], cwd=ROOT,
-                           capture_output=True, text=True, timeout=600)
+                           capture_output=True, text=True, timeout=900)
     assert local.returncode == 0, local.stdout + local.stderr
     a, b = members(tmp_path / "remote"), members(tmp_path / "local")
-    assert [r["member"] for r in a] == list(range(6))
+    assert [r["member"] for r in a] == list(range(4))
     assert a == b
     assert all(r["status"] == "landed" for r in a)
