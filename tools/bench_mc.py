@@ -40,6 +40,20 @@ from ltv_plant import ops  # noqa: E402
 
 CASE1 = ROOT / "scenarios" / "case1.yaml"
 
+# The speed goals of issue 14 (benchmarks, not tests): each figure is printed against its goal.
+GOALS = {
+    "in-process real-time factor": (300.0, ">="),
+    "batch us per member-tick at 1000 members": (2.0, "<="),
+    "500-member campaign, 2 workers, wall s": (8.0, "<="),
+    "10000-member campaign wall s": (120.0, "<="),
+}
+
+
+def verdict(name: str, value: float) -> str:
+    goal, sense = GOALS[name]
+    ok = value >= goal if sense == ">=" else value <= goal
+    return f"[goal {sense} {goal:g}: {'met' if ok else 'MISSED'}]"
+
 
 def single_flight(flights: int) -> float:
     cfg = load(CASE1)
@@ -89,24 +103,38 @@ def main(argv=None) -> int:
     ap.add_argument("--runs", type=int, default=500)
     ap.add_argument("--workers", default="1,2", help="worker counts, comma separated (default 1,2)")
     ap.add_argument("--flights", type=int, default=3, help="single flights (best kept)")
-    ap.add_argument("--sizes", default="1,50,250,500", help="batch sizes for the per-tick cost")
+    ap.add_argument("--sizes", default="1,50,250,500,1000", help="batch sizes for the per-tick cost")
+    ap.add_argument("--big", type=int, default=0, metavar="N",
+                    help="also fly an N-member campaign on 2 workers (e.g. 10000 for the issue-14 goal)")
     ap.add_argument("--json", help="write the results there")
     args = ap.parse_args(argv)
     res: dict = {"cpus": os.cpu_count(), "load_average": os.getloadavg()}
+    if res["load_average"][0] > 0.5 * (os.cpu_count() or 1):
+        print(f"warning: load average {res['load_average'][0]:.1f} on {os.cpu_count()} cores: figures are not "
+              "reference values", file=sys.stderr)
     res["single_flight_s"] = single_flight(args.flights)
     res["single_flight_math_s"] = single_flight_math(args.flights)
+    factor = 88.3 / res["single_flight_s"]
     print(f"in-process case 1 flight (88.3 s simulated): {res['single_flight_s']:.3f} s "
-          f"({88.3 / res['single_flight_s']:.0f}x real time); with math instead of numpy ufuncs "
-          f"{res['single_flight_math_s']:.3f} s")
+          f"({factor:.0f}x real time) {verdict('in-process real-time factor', factor)}; with math instead of "
+          f"numpy ufuncs {res['single_flight_math_s']:.3f} s")
     res["per_member_tick"] = per_member_tick([int(s) for s in args.sizes.split(",")])
     for n, v in res["per_member_tick"].items():
-        print(f"batch of {n:4d}: {v['ms_per_tick']:.2f} ms per tick, {v['us_per_member_tick']:.1f} us per member-tick")
+        goal = f" {verdict('batch us per member-tick at 1000 members', v['us_per_member_tick'])}" if n == 1000 else ""
+        print(f"batch of {n:4d}: {v['ms_per_tick']:.2f} ms per tick, {v['us_per_member_tick']:.1f} us per "
+              f"member-tick{goal}")
     res["campaign_s"] = {}
     for w in [int(x) for x in args.workers.split(",")]:
         wall = campaign(args.runs, w)
         res["campaign_s"][w] = wall
+        goal = f" {verdict('500-member campaign, 2 workers, wall s', wall)}" if (args.runs, w) == (500, 2) else ""
         print(f"{args.runs} runs of case 1, batch engine, {w} worker(s): {wall:.1f} s wall "
-              f"({args.runs * 88.3 / wall:.0f}x real time overall)")
+              f"({args.runs * 88.3 / wall:.0f}x real time overall){goal}")
+    if args.big:
+        wall = campaign(args.big, 2)
+        res["campaign_s"][f"{args.big} members, 2 workers"] = wall
+        goal = f" {verdict('10000-member campaign wall s', wall)}" if args.big == 10000 else ""
+        print(f"{args.big} runs of case 1, batch engine, 2 workers: {wall:.1f} s wall{goal}")
     res["load_average_after"] = os.getloadavg()
     if args.json:
         Path(args.json).write_text(json.dumps(res, indent=2) + "\n")
