@@ -43,12 +43,12 @@ def test_fly_inprocess_returns_the_summary(tmp_path):
     summary = check_against_summary(r)
     assert r.landed and r.exit_code == 0
     assert summary["engine"] == "inprocess" and summary["seed"] == 0
-    assert r.recording is None and r.history == tmp_path / "run" / "history.csv"
+    assert r.recording == tmp_path / "run" / "run.mcap" and r.history == tmp_path / "run" / "history.csv"
     assert 85.0 < r.touchdown_time_s < 92.0 and r.touchdown_speed_mps < 2.0
     text = r.describe()
     assert text.splitlines()[0].startswith("case1 (") and text.splitlines()[0].endswith(": landed")
     for part in (f"touchdown      T = {summary['touchdown']['time_s']:.2f} s", "landing error", f"run folder     {tmp_path / 'run'}",
-                 "recording      none"):
+                 f"recording      {tmp_path / 'run' / 'run.mcap'}"):
         assert part in text
 
 

@@ -414,25 +414,3 @@ def csv_rows(path):
     with open(path, newline="") as fh:
         yield from csv.DictReader(fh)
 
-
-def test_fast_cdr_encoder_gives_the_bytes_of_rclpy():
-    """The in-process recording patches numbers into a serialised template: the bytes equal rclpy's own."""
-    from rclpy.serialization import serialize_message
-
-    from ltv_engines.recording import _encoder
-    from ltv_msgs_py import contract
-    from ltv_msgs_py.ros import array_message, clock_message, imu_message, pose_message
-
-    t = 12.34
-    cases = [
-        (clock_message(0.0), clock_message(t), 0, True, ()),
-        (pose_message(0.0, (0, 0, 0), (0, 0, 0, 1)), pose_message(t, (1.5, -2.0, 3.25), (0.1, 0.2, 0.3, 0.9)), 7,
-         True, (1.5, -2.0, 3.25, 0.1, 0.2, 0.3, 0.9)),
-        (imu_message(0.0, (0, 0, 0, 1), (0, 0, 0), (0, 0, 0)), imu_message(t, (0.1, 0.2, 0.3, 0.9), (1, 2, 3),
-                                                                           (4, 5, 6)), 37, True,
-         (0.1, 0.2, 0.3, 0.9, -1.0, *[0.0] * 8, 1, 2, 3, -1.0, *[0.0] * 8, 4, 5, 6, -1.0, *[0.0] * 8)),
-        (array_message(contract.COMMAND, [0.0] * 5), array_message(contract.COMMAND, [t, 0.5, 0.01, -0.02, 0.3]), 5,
-         False, (t, 0.5, 0.01, -0.02, 0.3)),
-    ]
-    for template, full, n, stamped, values in cases:
-        assert _encoder(template, n, stamped)(t, values) == serialize_message(full)

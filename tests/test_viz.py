@@ -361,3 +361,43 @@ def test_web_viewer_serves_on_localhost_and_renders(flight, tmp_path):
         except subprocess.TimeoutExpired:
             os.killpg(proc.pid, signal.SIGKILL)
             proc.wait()
+
+
+def test_campaign_report_renders_in_a_headless_browser(tmp_path):
+    """`ltv report` on an `ltv mc` folder: the page with the touchdown scatter/ellipses and the histograms
+    renders in Chromium with every image decoded (issue 15)."""
+    exe = _chromium()
+    if exe is None:
+        pytest.skip("no chromium: apt-get install -y chromium (the .ci/run script does)")
+    mc = tmp_path / "mc"
+    proc = subprocess.run([*LTV, "mc", "scenarios/case1.yaml", "--runs", "8", "--seed", "2", "--out", str(mc),
+                           "--quiet"], cwd=ROOT, capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    proc = subprocess.run([*LTV, "report", str(mc)], cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    index = Path(proc.stdout.strip()).resolve()
+    browser = _Cdp(exe, 1200, 900)
+    try:
+        target = browser.call("Target.createTarget", {"url": "about:blank"})["targetId"]
+        session = browser.call("Target.attachToTarget", {"targetId": target, "flatten": True})["sessionId"]
+        browser.call("Page.enable", session=session)
+        browser.call("Page.navigate", {"url": index.as_uri()}, session=session)
+        state = None
+        end = time.monotonic() + 60
+        script = ("JSON.stringify({n: document.images.length, ok: Array.from(document.images).filter("
+                  "i => i.complete && i.naturalWidth > 200).map(i => i.getAttribute('src')), "
+                  "title: document.title, text: document.body ? document.body.innerText : ''})")
+        while time.monotonic() < end:
+            time.sleep(1.0)
+            res = browser.call("Runtime.evaluate", {"expression": script, "returnByValue": True}, session=session)
+            state = json.loads(res["result"]["value"])
+            if state["n"] and len(state["ok"]) == state["n"]:
+                break
+        assert state and state["n"] >= 3 and len(state["ok"]) == state["n"], state
+        assert {"touchdown_scatter.png", "touchdown_histograms.png"} <= {Path(s).name for s in state["ok"]}
+        assert "Landing statistics" in state["text"] and "Table 13" in state["text"]
+        shot = base64.b64decode(browser.call("Page.captureScreenshot", {"format": "png"}, session=session)["data"])
+        (tmp_path / "campaign_report.png").write_bytes(shot)
+        assert _blankness(shot)[0] > 8, "the page rendered blank"
+    finally:
+        browser.close()

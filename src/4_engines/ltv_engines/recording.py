@@ -18,13 +18,11 @@ is filled as follows and said in the recording's metadata
 from __future__ import annotations
 
 import math
-import struct
 from pathlib import Path
 
 import numpy as np
 
-from ltv_msgs_py import contract
-from ltv_msgs_py.ros import array_message, clock_message, imu_message, pose_message
+from ltv_msgs_py import cdr, contract
 from ltv_nodes.mcap_log import McapRecorder, qos_profiles_yaml
 from ltv_plant.constants import G0
 from ltv_plant.quaternion import apply, rotation_local_to_body
@@ -35,46 +33,21 @@ NOTES = ("in-process flight: messages rebuilt from the time history at every rec
          "= A_I (dV/dt - g0) from the truth, body rates = truth; /ltv/gnc/status est_x/est_y/est_z = NaN")
 
 
-def _encoder(template, n_tail: int, stamped: bool):
-    """A fast CDR encoder for messages shaped like ``template``: a constant prefix (layout label, frame_id),
-    the stamp at bytes 4-12 (``stamped``: a std_msgs/Header or Clock first) and ``n_tail`` float64 at the end.
-
-    Serialising once with rclpy and patching the numbers gives the bytes rclpy would give (tested), at a
-    fraction of the cost of building and serialising a message per tick."""
-    from rclpy.serialization import serialize_message
-
-    raw = serialize_message(template)
-    if raw[:2] != b"\x00\x01":
-        raise RuntimeError("expected little-endian CDR")
-    prefix = bytearray(raw[:len(raw) - 8 * n_tail])
-    tail = struct.Struct(f"<{n_tail}d")
-
-    def encode(t: float, values) -> bytes:
-        if stamped:
-            sec, nsec = divmod(int(round(t * 1e9)), 1_000_000_000)
-            struct.pack_into("<iI", prefix, 4, sec, nsec)
-        return bytes(prefix) + tail.pack(*values)
-
-    return encode
-
-
 def write_recording(path: str | Path, history: np.ndarray, summary: dict) -> int:
     """Write ``path`` (run.mcap) from a history table (columns HISTORY_FIELDS); returns the message count."""
     col = {n: i for i, n in enumerate(HISTORY_FIELDS)}
-    enc = {
-        "clock": _encoder(clock_message(0.0), 0, True),
-        "truth": _encoder(array_message(contract.TRUTH, [0.0] * contract.TRUTH.size), contract.TRUTH.size, False),
-        "truth_pose": _encoder(pose_message(0.0, (0, 0, 0), (0, 0, 0, 1)), 7, True),
-        "wind": _encoder(array_message(contract.WIND, [0.0] * contract.WIND.size), contract.WIND.size, False),
-        "imu": _encoder(imu_message(0.0, (0, 0, 0, 1), (0, 0, 0), (0, 0, 0)), 37, True),
-        "pose": _encoder(pose_message(0.0, (0, 0, 0), (0, 0, 0, 1)), 7, True),
-        "command": _encoder(array_message(contract.COMMAND, [0.0] * contract.COMMAND.size), contract.COMMAND.size,
-                            False),
-        "status": _encoder(array_message(contract.STATUS, [0.0] * contract.STATUS.size), contract.STATUS.size, False),
-        "thrusters": _encoder(array_message(contract.THRUSTERS, [0.0] * contract.THRUSTERS.size),
-                              contract.THRUSTERS.size, False),
+    local, body = contract.FRAME_LOCAL, contract.FRAME_BODY
+    enc = {  # the contract's one raw CDR codec (tests/test_cdr.py checks it against rclpy)
+        "clock": lambda t, v: cdr.encode_clock(t),
+        "truth": lambda t, v: cdr.encode_array(contract.TRUTH.label, v),
+        "truth_pose": lambda t, v: cdr.encode_pose(t, local, v[:3], v[3:]),
+        "wind": lambda t, v: cdr.encode_array(contract.WIND.label, v),
+        "imu": lambda t, v: cdr.encode_imu(t, body, v[:4], v[4:7], v[7:]),
+        "pose": lambda t, v: cdr.encode_pose(t, local, v[:3], v[3:]),
+        "command": lambda t, v: cdr.encode_array(contract.COMMAND.label, v),
+        "status": lambda t, v: cdr.encode_array(contract.STATUS.label, v),
+        "thrusters": lambda t, v: cdr.encode_array(contract.THRUSTERS.label, v),
     }
-    cov = (-1.0,) + (0.0,) * 8  # covariance "not provided", as imu_message writes it
     td = summary.get("touchdown") or {}
     td_time = td.get("time_s")
     q = contract.QOS_LOCKSTEP
@@ -108,7 +81,7 @@ def write_recording(path: str | Path, history: np.ndarray, summary: dict) -> int
                 ("truth", truth),
                 ("truth_pose", (v["x"], v["y"], v["z"], *quat)),
                 ("wind", (t, v["wind_x"], v["wind_y"], v["wind_z"], 0.0)),
-                ("imu", (*meas_q, *cov, v["p"], v["q"], v["r"], *cov, *sf, *cov)),
+                ("imu", (*meas_q, v["p"], v["q"], v["r"], *sf)),
                 ("pose", (*meas_p, *meas_q)),
                 ("command", (t, v["throttle_cmd"], v["gimbal_n_cmd"], v["gimbal_m_cmd"], v["roll_cmd"])),
                 ("status", [status[e.name] for e in contract.STATUS.elements]),

@@ -582,7 +582,12 @@ PAPER_SCENARIOS = ("case1", "case2", "case2_wind", "case2_turbulence")
 
 
 def scenarios_dir() -> Path:
-    return Path(__file__).resolve().parent.parent / "scenarios"
+    """The repository's ``scenarios/`` (found upwards from this file: the layered tree moved it; issue 15),
+    else ``./scenarios``."""
+    for parent in Path(__file__).resolve().parents:
+        if (parent / "scenarios").is_dir() and (parent / "pyproject.toml").is_file():
+            return parent / "scenarios"
+    return Path.cwd() / "scenarios"
 
 
 def fly_to_folder(scenario: str | Path, run_dir: str | Path) -> dict:

@@ -10,8 +10,9 @@ gets exactly the behaviour of the command line::
     assert r.landed and r.landing_error_m <= 0.5 and r.touchdown_speed_mps <= 2.0
 
 :func:`fly` writes the same run folder as ``ltv run`` (``summary.json``; with
-the ``ros`` engine also ``run.mcap``, ``logs/`` and the node reports; with the
-``inprocess`` engine ``history.csv``) and returns a :class:`FlightResult`.
+both engines ``scenario.yaml`` (with the seed), ``run.mcap`` and ``logs/``; with the
+``ros`` engine the node reports; with the ``inprocess`` engine ``history.csv`` and its
+column sidecar ``history.csv.md``) and returns a :class:`FlightResult`.
 :func:`campaign` runs a Monte Carlo campaign through :mod:`ltv_tools.montecarlo`
 and returns a :class:`CampaignResult`.  Bad input (unknown scenario key, value
 out of range, incompatible options) raises :class:`ScenarioError` (a
@@ -59,6 +60,7 @@ FLIGHT_OPTIONS = {
     "gnc_wait_s": 60.0,  # how long the plant waits for an external GNC to appear
     "progress": False,  # True: progress line on stderr; or an engine progress callback
     "domain": None,  # preferred ROS_DOMAIN_ID (ros engine; a free one is leased otherwise)
+    "recording": True,  # inprocess engine: also write run.mcap (rebuilt from the history; about 2 s per case 1)
 }
 """The keyword ``**options`` that :func:`fly` accepts, with their defaults."""
 
@@ -88,7 +90,7 @@ class FlightResult:
     sim_time_s: float | None
     wall_time_s: float | None
     run_dir: Path
-    recording: Path | None  # run.mcap (ros engine), else None
+    recording: Path | None  # run.mcap (both engines; None for an in-process run with recording=False)
     summary: dict = field(repr=False)
 
     @property
@@ -390,7 +392,7 @@ def fly(scenario: str | Path | Mapping[str, Any], gnc_cmd: str | None = None, se
         if progress is True:
             _end_progress_line()
         summary = summarise(cfg, system, result, engine, seed)
-        _write_inprocess_folder(run_dir, cfg, summary, result)
+        _write_inprocess_folder(run_dir, cfg, summary, result, recording=opts["recording"])
     else:
         from ltv_engines.ros_engine import progress_printer, summarise_graph
         from ltv_engines.orchestrator import run_graph
@@ -406,7 +408,7 @@ def fly(scenario: str | Path | Mapping[str, Any], gnc_cmd: str | None = None, se
     return FlightResult.from_summary(summary, run_dir)
 
 
-def _write_inprocess_folder(run_dir: Path, cfg: dict, summary: dict, result) -> None:
+def _write_inprocess_folder(run_dir: Path, cfg: dict, summary: dict, result, recording: bool = True) -> None:
     """The in-process run folder: what a graph run writes (scenario.yaml, run.mcap, logs/) plus history.csv."""
     import time as _time
 
@@ -419,14 +421,16 @@ def _write_inprocess_folder(run_dir: Path, cfg: dict, summary: dict, result) -> 
     logs = run_dir / "logs"
     logs.mkdir(exist_ok=True)
     t0 = _time.perf_counter()
-    count = write_recording(run_dir / "run.mcap", result.history, summary)
-    summary["recording"] = str(run_dir / "run.mcap")
-    summary["recorded_messages_total"] = count
+    note = "no run.mcap (recording off)"
+    if recording:
+        count = write_recording(run_dir / "run.mcap", result.history, summary)
+        summary["recording"] = str(run_dir / "run.mcap")
+        summary["recorded_messages_total"] = count
+        note = f"run.mcap rebuilt from the history ({count} messages, {_time.perf_counter() - t0:.2f} s)"
     write_outputs(run_dir, summary, result)
     (logs / "inprocess.log").write_text(
         f"in-process engine: {cfg['name']} seed {summary['seed']}: {summary['status']} after "
-        f"{summary['sim_time_s']:.2f} s of flight in {summary['wall_time_s']:.2f} s; "
-        f"run.mcap rebuilt from the history ({count} messages, {_time.perf_counter() - t0:.2f} s)\n")
+        f"{summary['sim_time_s']:.2f} s of flight in {summary['wall_time_s']:.2f} s; {note}\n")
 
 
 def campaign(scenario: str | Path | Mapping[str, Any], runs: int, seed: int = 0, engine: str = "batch",

@@ -54,7 +54,8 @@ def cmd_run(args) -> int:
     with rerun_live(args) as live:  # --rerun / --serve: a Rerun bridge node joins the graph
         result = fly(args.scenario, gnc_cmd=args.gnc_cmd, seed=args.seed, engine=args.engine, out=args.out,
                      mode=args.mode, overrides=parse_set(args.set), disperse=args.disperse, gnc=args.gnc,
-                     gnc_timeout_s=args.gnc_timeout, gnc_wait_s=args.gnc_wait, progress=not args.quiet)
+                     gnc_timeout_s=args.gnc_timeout, gnc_wait_s=args.gnc_wait, progress=not args.quiet,
+                     **({"recording": False} if args.no_recording else {}))
     summary, run_dir = result.summary, result.run_dir
     if args.engine == "ros" and summary.get("failure"):
         print(f"error: {summary['failure']} (logs in {run_dir / 'logs'})", file=sys.stderr)
@@ -107,6 +108,8 @@ def add_parser(sub) -> None:
     r.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE", help=SET_HELP)
     r.add_argument("--disperse", action="store_true", help="draw the section 6.3 parameter dispersion from the seed")
     r.add_argument("--quiet", action="store_true", help="no progress line")
+    r.add_argument("--no-recording", action="store_true",
+                   help="inprocess engine: skip run.mcap (rebuilt from the history, it costs about twice the flight)")
     r.add_argument("--rerun", nargs="?", const="", metavar="OUT.rrd",
                    help="ros engine: record a Rerun visualisation live (default RUN_DIR/run.rrd)")
     r.add_argument("--serve", action="store_true",
