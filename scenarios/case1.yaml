@@ -1,6 +1,7 @@
 # Scenario 1, first test case (paper section 5.3a): vertical ascent to 400 m at
 # 10 m/s, descent at 10 m/s, braking to 1 m/s near the ground.  Values not
-# given here are the defaults of ltv/scenario.py (the paper's where it has one).
+# given here are the defaults of src/2_contract/ltv_assembly/scenario.py (the paper's where it has one;
+# `ltv keys` lists them).
 name: case1
 description: "Vertical ascent/descent, V = 10 m/s, y_d = 400 m (Figures 7-14, Table 13)"
 mission:

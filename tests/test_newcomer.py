@@ -316,8 +316,9 @@ def test_campaign_files_modes_and_small_campaign_warning(small_campaign):
     os.umask(umask)
     for name in ("mc_summary.json", "members.csv", "mc_table.md"):
         assert _mode(out / name) == 0o666 & ~umask, name
-    assert "only 12 landed members" in proc.stdout + proc.stderr or "Only 12 landed members" in proc.stdout
-    assert "Only 12 landed members" in (out / "mc_table.md").read_text()
+    assert "only 12 landed members" in proc.stdout  # printed with the table ...
+    assert "Warning: only 12 landed members" in (out / "mc_table.md").read_text()  # ... and kept with it
+    assert "uncertain by about 21 %" in proc.stdout  # 1/sqrt(2 * 11)
 
 
 def test_report_of_a_campaign_folder(small_campaign):
@@ -414,3 +415,23 @@ def csv_rows(path):
     with open(path, newline="") as fh:
         yield from csv.DictReader(fh)
 
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name,label", [("case1", "case 1"), ("case2_500", "case 2, x_d = 500 m")])
+def test_readme_monte_carlo_table_matches_a_fresh_campaign(tmp_path, name, label):
+    """The README's 500-run table (`ltv mc SCENARIO --runs 500 --seed 0`), to the digits it prints."""
+    out = tmp_path / name
+    proc = ltv("mc", f"scenarios/{name}.yaml", "--runs", "500", "--seed", "0", "--out", out, "--quiet",
+               "--no-plots", timeout=3600)
+    assert proc.returncode == 0, proc.stderr
+    s = json.loads((out / "mc_summary.json").read_text())
+    readme = (ROOT / "README.md").read_text().replace("−", "-")
+    for stat in ("mean", "std"):
+        row = re.search(rf"\| {re.escape(label)}, {stat} \(ours / Table 1[34]\) \|(.*)\|\n", readme)
+        assert row, (label, stat)
+        cells = [c.strip().split(" / ")[0] for c in row.group(1).split("|")]
+        for key, cell in zip(("T", "V", "X", "Z"), cells):
+            decimals = len(cell.split(".")[1]) if "." in cell else 0
+            assert abs(float(cell) - s[key][stat]) <= 0.5 * 10 ** -decimals + 1e-9, (label, key, stat, cell,
+                                                                                    s[key][stat])

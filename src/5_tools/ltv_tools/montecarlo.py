@@ -824,6 +824,25 @@ def plot_beams(out_dir: Path, cfg: dict, rows: Sequence[dict], trajectories: Seq
             fig.savefig(path, dpi=120)
             plt.close(fig)
             written.append(path.name)
+    # the members' spread, which the beams at the scale of the flight draw as one line
+    series = [tr for tr in trajectories if tr.shape[0] > 1]
+    n = min((tr.shape[0] for tr in series), default=0)
+    if len(series) >= 2 and n > 1:
+        stack = np.stack([tr[:n] for tr in series])  # (members, n, [t, x, y, z]); same sampling for all
+        mean = stack.mean(axis=0)
+        fig, axes = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
+        for ax, i, label in zip(axes, (1, 2, 3), ("x", "y", "z")):
+            for j in range(stack.shape[0]):
+                ax.plot(mean[:, 0], stack[j, :, i] - mean[:, i], lw=0.5, alpha=0.6, color=cmap(j / len(series)))
+            ax.set_ylabel(f"{label} - mean {label} [m]", fontsize=8)
+            ax.grid(True, lw=0.3)
+        axes[-1].set_xlabel("t [s] (until the first member touches down)")
+        fig.suptitle(f"{name}: spread of the {len(series)} members about their mean trajectory", fontsize=10)
+        fig.tight_layout()
+        path = out_dir / "beam_spread.png"
+        fig.savefig(path, dpi=120)
+        plt.close(fig)
+        written.append(path.name)
     return written
 
 

@@ -397,6 +397,8 @@ CAMPAIGN_CAPTIONS = {
     "beam_top.png": "Trajectory beam in the horizontal plane, z(x) (Figure 31 / 35).",
     "beam_detail_A.png": "Detail A (Figure 33): end of the ascent, start of the horizontal flight.",
     "beam_detail_B.png": "Detail B (Figure 34): stop over x_d, start of the descent.",
+    "beam_spread.png": "Each member's position minus the mean of the members at the same time: the spread that "
+                       "the beams, drawn at the scale of the whole flight, show as one line.",
 }
 
 

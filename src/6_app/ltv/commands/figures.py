@@ -1,6 +1,6 @@
 """``ltv figures RUN_DIR [RUN_DIR...]`` and ``ltv figures --paper``: PNGs of the paper's figures.
 
-For each run folder the figures that apply (ltv/figures.py: scenario 1 ->
+For each run folder the figures that apply (ltv_tools/figures.py: scenario 1 ->
 Figures 7, 8, 13, 14; scenario 2 -> 15, 16, 19-25; a windy run -> 28 or 29)
 are written to ``--out`` (default ``RUN_DIR/figures``).  ``--paper`` flies
 case1, case2, case2_wind and case2_turbulence in process, writes their run

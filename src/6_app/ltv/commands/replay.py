@@ -2,7 +2,7 @@
 
 * ``--rerun [OUT.rrd]``: convert the recording into a Rerun recording
   (default: next to the mcap, ``run.rrd``) with the same mapping as ``ltv run
-  --rerun`` (ltv/viz.py); ``--serve`` also serves Rerun's web viewer on
+  --rerun`` (ltv_tools/viz.py); ``--serve`` also serves Rerun's web viewer on
   127.0.0.1 (the URL is printed) until Ctrl-C (or ``--serve-for S`` seconds).
 * ``--ros [--rate X] [--topics T ...] [--domain [N]]``: republish the
   recorded messages (the raw CDR bytes) and ``/clock`` with their recorded
