@@ -449,7 +449,9 @@ def build_campaign_report(folder: Path, out: Path) -> Path:
     summary = json.loads((folder / "mc_summary.json").read_text())
     rows = M.read_rows(folder / "members.csv") if (folder / "members.csv").is_file() else []
     out.mkdir(parents=True, exist_ok=True)
-    drawn = M.plot_touchdown(out, summary, rows) if rows else []
+    have = set(summary.get("figures") or [])
+    # folders written before the touchdown figures existed get them drawn into the report folder
+    drawn = M.plot_touchdown(out, summary, rows) if rows and "touchdown_scatter.png" not in have else []
     pngs = [out / n for n in drawn]
     pngs += [folder / n for n in summary.get("figures") or [] if (folder / n).is_file() and n not in drawn]
     e = html.escape
