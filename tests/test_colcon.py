@@ -1,19 +1,25 @@
 """The colcon workspace ros_ws/ (native ROS 2 Jazzy build of the same packages).
 
-Three levels:
+One ament_python package per top-level Python package under src/<layer>/, plus
+ltv_bringup (the launch file).  Three levels:
 
 * always: the workspace's static shape -- package.xml (strict XML, format 3,
-  ament_python), setup.py/setup.cfg, resource markers, the symlinks to the
-  top-level package folders, an acyclic dependency graph, console_scripts that
-  resolve to real functions, and the launch file: it parses, names only
-  existing executables, and its node set-up (run with stand-in ``launch`` /
-  ``launch_ros`` modules, which PyPI does not have) gives every node the
-  parameters the nodes declare;
+  ament_python), setup.py/setup.cfg, resource markers, each package folder holding
+  only ROS metadata and a relative symlink to src/<layer>/<pkg>; the declared
+  <exec_depend> graph among the workspace packages equals the import graph of
+  their sources (read with ast), so a missing or an extra dependency fails, and it
+  is acyclic; third-party imports have their rosdep keys; console_scripts resolve
+  to real functions; ros_ws/README.md's package table states the same layers and
+  dependencies; and the launch file: it parses, names only existing executables,
+  and its node set-up (run with stand-in ``launch`` / ``launch_ros`` modules, which
+  PyPI does not have) gives every node the parameters the nodes declare;
 * when colcon is available (``colcon`` on PATH, or ``LTV_COLCON=/path/to/colcon``;
   tools/check_colcon.sh makes a throwaway one): ``colcon build`` of the workspace
   in a temporary directory, and what it installs;
-* with it (marker ``ros``): the installed executables, started with the launch
-  file's own node list and parameters and the workspace's ``setup.bash``,
+* with it (marker ``ros``): ``colcon build --packages-up-to ltv_nodes`` installs
+  only the model, contract and node packages, and from that install alone (the
+  project's editable install switched off) the executables, started with the
+  launch file's own node list and parameters and the install's ``setup.bash``,
   fly a short scenario to touchdown.
 
 A real ``ros2 launch`` needs a native ROS 2 installation; see ros_ws/README.md.
@@ -24,7 +30,9 @@ import ast
 import configparser
 import importlib
 import importlib.util
+import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -38,18 +46,52 @@ ROOT = Path(__file__).resolve().parents[1]
 WS_SRC = ROOT / "ros_ws" / "src"
 LAUNCH_FILE = WS_SRC / "ltv_bringup" / "launch" / "sil.launch.py"
 
-# package -> console_scripts it must provide (executable -> "module:function")
+# package -> (layer folder under src/, console_scripts it must provide: executable -> "module:function")
 PACKAGES = {
-    "ltv_msgs_py": {},
-    "ltv_plant": {"plant": "ltv_nodes.plant:main", "sensors": "ltv_nodes.sensors:main"},
-    "ltv_gnc": {"gnc": "ltv_nodes.gnc:main"},
-    "ltv_rcs": {"rcs": "ltv_nodes.rcs:main"},
-    "ltv": {"recorder": "ltv_nodes.recorder:main", "ltv": "ltv.cli:main"},
-    "ltv_bringup": {},
+    "ltv_plant": ("1_models", {}),
+    "ltv_gnc": ("1_models", {}),
+    "ltv_rcs": ("1_models", {}),
+    "ltv_msgs_py": ("2_contract", {}),
+    "ltv_assembly": ("2_contract", {}),
+    "ltv_nodes": ("3_nodes", {"plant": "ltv_nodes.plant:main", "sensors": "ltv_nodes.sensors:main",
+                              "gnc": "ltv_nodes.gnc:main", "rcs": "ltv_nodes.rcs:main",
+                              "recorder": "ltv_nodes.recorder:main"}),
+    "ltv_engines": ("4_engines", {}),
+    "ltv_tools": ("5_tools", {}),
+    "ltv": ("6_app", {"ltv": "ltv.cli:main"}),
+    "ltv_bringup": (None, {}),
 }
-PYTHON_PACKAGES = [p for p in PACKAGES if p != "ltv_bringup"]  # each a symlink to ROOT/<pkg>
-NODE_SOURCES = ["ltv/ros/base.py", "ltv/ros/recorder.py", "ltv_plant/ros_plant.py"]
+PYTHON_PACKAGES = [p for p in PACKAGES if p != "ltv_bringup"]  # each a symlink to ROOT/src/<layer>/<pkg>
+MODEL_PACKAGES = [p for p in PYTHON_PACKAGES if PACKAGES[p][0] == "1_models"]
+# what `colcon build --packages-up-to ltv_nodes` must install: the nodes and the layers below them
+NODES_CLOSURE = {"ltv_plant", "ltv_gnc", "ltv_rcs", "ltv_msgs_py", "ltv_assembly", "ltv_nodes"}
+NODE_SOURCES = ["src/3_nodes/ltv_nodes/runtime.py", "src/3_nodes/ltv_nodes/plant.py",
+                "src/3_nodes/ltv_nodes/recorder.py"]
 ROS_TIME_PARAMETERS = {"use_sim_time"}  # declared by rclpy itself
+FASTDDS_PROFILE = ROOT / "src" / "2_contract" / "ltv_msgs_py" / "fastdds_localhost.xml"
+
+# third-party module imported by the sources -> the rosdep key its package.xml must declare, or
+# None: not a rosdep key (PyPI only, or optional) -- listed in ros_ws/README.md instead.
+EXTERNAL_KEYS = {
+    "numpy": "python3-numpy",
+    "scipy": "python3-scipy",
+    "yaml": "python3-yaml",
+    "matplotlib": "python3-matplotlib",
+    "rclpy": "rclpy",
+    "ament_index_python": "ament_index_python",
+    "launch": "launch",
+    "launch_ros": "launch_ros",
+    "mcap": None,          # PyPI mcap (the recorder's writer): no rosdep key
+    "mcap_ros2": None,     # PyPI mcap-ros2-support: no rosdep key
+    "zstandard": None,     # optional chunk compression
+    "lz4": None,           # optional chunk compression
+    "rerun": None,         # optional (viz, replay): PyPI rerun-sdk
+    "rerun_cli": None,
+    "pyarrow": None,       # optional (campaign Parquet output)
+    "distributed": None,   # optional (campaigns on a Dask cluster)
+    "pytest": None,        # ltv.pytest_plugin, used only under pytest
+}
+ROS_MESSAGE_PACKAGES = ("std_msgs", "sensor_msgs", "geometry_msgs", "rosgraph_msgs")
 
 
 # --------------------------------------------------------------------------- helpers
@@ -76,6 +118,71 @@ def console_scripts(pkg: str) -> dict[str, str]:
                 out[name.strip()] = target.strip()
             return out
     return {}
+
+
+def graph_nodes() -> tuple[tuple[str, str], ...]:
+    """GRAPH_NODES of the launch file: (ROS package, executable), read from its syntax tree."""
+    tree = ast.parse(LAUNCH_FILE.read_text(), filename=str(LAUNCH_FILE))
+    return next(ast.literal_eval(n.value) for n in tree.body
+                if isinstance(n, ast.Assign) and getattr(n.targets[0], "id", None) == "GRAPH_NODES")
+
+
+def python_sources(pkg: str) -> list[Path]:
+    """The Python files a workspace package installs (ltv_bringup: its launch files)."""
+    if pkg == "ltv_bringup":
+        return sorted((WS_SRC / pkg / "launch").glob("*.py"))
+    return sorted(f for f in (ROOT / "src" / PACKAGES[pkg][0] / pkg).rglob("*.py") if "__pycache__" not in f.parts)
+
+
+_MODULE_PATH = re.compile(r"([A-Za-z_]\w*)(\.[A-Za-z_]\w*)+")
+
+
+def imported_modules(pkg: str) -> set[str]:
+    """Top-level names of every module the package's sources import, other than its own.
+
+    Every ``import``/``from ... import`` counts, also inside functions and ``try`` blocks
+    (a lazy import is a run-time dependency all the same); relative imports stay inside the
+    package.  A string constant that is exactly a dotted path into a workspace package
+    (``"ltv_nodes.plant"``, e.g. for ``python -m`` or ``importlib``) counts as an import too."""
+    names = set()
+    for f in python_sources(pkg):
+        for node in ast.walk(ast.parse(f.read_text(), filename=str(f))):
+            if isinstance(node, ast.Import):
+                names.update(a.name.split(".")[0] for a in node.names)
+            elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+                names.add(node.module.split(".")[0])
+            elif (isinstance(node, ast.Constant) and isinstance(node.value, str)
+                  and _MODULE_PATH.fullmatch(node.value) and node.value.split(".")[0] in PYTHON_PACKAGES):
+                names.add(node.value.split(".")[0])
+    return names - {pkg}
+
+
+def workspace_imports(pkg: str) -> set[str]:
+    """The workspace packages ``pkg`` needs at run time: what its sources import, and for
+    ltv_bringup also the packages whose executables the launch file starts."""
+    needed = imported_modules(pkg) & set(PYTHON_PACKAGES)
+    if pkg == "ltv_bringup":
+        needed |= {package for package, _ in graph_nodes()}
+    return needed
+
+
+def third_party_imports(pkg: str) -> set[str]:
+    return imported_modules(pkg) - set(PYTHON_PACKAGES) - set(sys.stdlib_module_names)
+
+
+def workspace_depends(pkg: str) -> set[str]:
+    return exec_depends(pkg) & set(PACKAGES)
+
+
+def closure(pkg: str) -> set[str]:
+    """pkg and everything it depends on in the workspace (per package.xml)."""
+    seen, todo = set(), [pkg]
+    while todo:
+        p = todo.pop()
+        if p not in seen:
+            seen.add(p)
+            todo.extend(workspace_depends(p))
+    return seen
 
 
 def declared_parameters() -> set[str]:
@@ -197,25 +304,69 @@ def test_package_is_a_format3_ament_python_package(pkg):
     assert "'share/ament_index/resource_index/packages', ['resource/' + package_name]" in setup_py
 
 
+def test_one_workspace_package_per_python_package_under_src():
+    under_src = {p.parent.name for p in ROOT.glob("src/*/*/__init__.py")}
+    assert set(PYTHON_PACKAGES) == under_src
+    assert {p.name for p in WS_SRC.iterdir()} == set(PACKAGES)
+    for pkg in PYTHON_PACKAGES:
+        assert (ROOT / "src" / PACKAGES[pkg][0] / pkg / "__init__.py").is_file(), pkg
+
+
 @pytest.mark.parametrize("pkg", PYTHON_PACKAGES)
-def test_sources_are_symlinks_to_the_top_level_packages(pkg):
-    link = WS_SRC / pkg / pkg
+def test_package_folder_is_metadata_and_a_symlink_to_its_layer(pkg):
+    folder = WS_SRC / pkg
+    assert {p.name for p in folder.iterdir()} == {"package.xml", "setup.py", "setup.cfg", "resource", pkg}
+    assert {p.name for p in (folder / "resource").iterdir()} == {pkg}
+    link = folder / pkg
     assert link.is_symlink(), f"{link} must be a symlink, not a copy"
     target = os.readlink(link)
     assert not os.path.isabs(target), "relative, so that the checkout can move"
-    assert link.resolve() == (ROOT / pkg).resolve()
+    assert target == f"../../../src/{PACKAGES[pkg][0]}/{pkg}"
+    assert link.resolve() == (ROOT / "src" / PACKAGES[pkg][0] / pkg).resolve()
     assert (link / "__init__.py").is_file()
 
 
-def test_bringup_installs_the_repository_scenarios():
-    link = WS_SRC / "ltv_bringup" / "scenarios"
+def test_bringup_holds_metadata_the_launch_file_and_the_scenarios():
+    folder = WS_SRC / "ltv_bringup"
+    assert {p.name for p in folder.iterdir()} == {"package.xml", "setup.py", "setup.cfg", "resource",
+                                                  "launch", "scenarios"}
+    link = folder / "scenarios"
     assert link.is_symlink() and not os.path.isabs(os.readlink(link))
     assert link.resolve() == (ROOT / "scenarios").resolve()
     assert (link / "case1.yaml").is_file()
 
 
-def test_dependency_graph_is_acyclic_and_bringup_depends_on_everything():
-    deps = {p: exec_depends(p) & set(PACKAGES) for p in PACKAGES}
+@pytest.mark.parametrize("pkg", list(PACKAGES))
+def test_declared_workspace_dependencies_are_the_imports(pkg):
+    """<exec_depend> among the workspace packages == what the sources import: a missing
+    dependency breaks `colcon build --packages-up-to`, an extra one hides the real graph."""
+    declared, imported = workspace_depends(pkg), workspace_imports(pkg)
+    assert declared == imported, (f"{pkg}: imported but not declared {sorted(imported - declared)}, "
+                                  f"declared but not imported {sorted(declared - imported)}")
+
+
+@pytest.mark.parametrize("pkg", list(PACKAGES))
+def test_third_party_imports_have_their_rosdep_keys(pkg):
+    imports = third_party_imports(pkg)
+    unknown = imports - set(EXTERNAL_KEYS) - set(ROS_MESSAGE_PACKAGES)
+    assert not unknown, f"{pkg} imports {sorted(unknown)}: add the rosdep key (or None) to EXTERNAL_KEYS"
+    needed = {EXTERNAL_KEYS[m] for m in imports if EXTERNAL_KEYS.get(m)}
+    declared = exec_depends(pkg) - set(PACKAGES)
+    assert needed <= declared, f"{pkg}: missing <exec_depend> {sorted(needed - declared)}"
+    # no stale keys: each python3-* key and rclpy is there because a module imports it
+    stale = {k for k in declared if k.startswith("python3-") or k == "rclpy"} - needed
+    assert not stale, f"{pkg}: <exec_depend> {sorted(stale)} but no source imports it"
+
+
+@pytest.mark.parametrize("pkg", MODEL_PACKAGES)
+def test_model_packages_depend_on_numpy_scipy_and_models_only(pkg):
+    allowed = {"python3-numpy", "python3-scipy"} | set(MODEL_PACKAGES)
+    assert exec_depends(pkg) <= allowed, f"{pkg}: {sorted(exec_depends(pkg) - allowed)}"
+    assert "rclpy" not in third_party_imports(pkg)
+
+
+def test_dependency_graph_is_acyclic_and_follows_the_layers():
+    deps = {p: workspace_depends(p) for p in PACKAGES}
     state: dict[str, int] = {}
 
     def visit(p, path):
@@ -230,35 +381,77 @@ def test_dependency_graph_is_acyclic_and_bringup_depends_on_everything():
 
     for p in PACKAGES:
         visit(p, [])
-    assert deps["ltv_bringup"] == set(PACKAGES) - {"ltv_bringup"}
-    # ltv imports ltv_plant, ltv_gnc, ltv_rcs (ltv_assembly.build); the reverse import of the nodes
-    # (ltv_nodes.runtime) is the one left undeclared, see ros_ws/README.md
-    assert {"ltv_msgs_py", "ltv_plant", "ltv_gnc", "ltv_rcs"} <= deps["ltv"]
-    for msg_pkg in ("rclpy", "std_msgs", "sensor_msgs", "geometry_msgs", "rosgraph_msgs"):
+    layer = {p: int(PACKAGES[p][0][0]) for p in PYTHON_PACKAGES}
+    layer["ltv_bringup"] = layer["ltv_nodes"]  # starts the nodes; nothing depends on it
+    for p, ds in deps.items():
+        for d in ds:
+            assert layer[d] <= layer[p], f"{p} (layer {layer[p]}) depends on {d} (layer {layer[d]})"
+    assert closure("ltv_nodes") == NODES_CLOSURE
+    assert closure("ltv") == set(PYTHON_PACKAGES)
+    assert not any("ltv_bringup" in ds for ds in deps.values())
+    for msg_pkg in ("rclpy",) + ROS_MESSAGE_PACKAGES:
         assert msg_pkg in exec_depends("ltv_msgs_py")
-    assert {"launch", "launch_ros"} <= exec_depends("ltv_bringup")
+        # the nodes read the messages' .msg definitions from their share folders (MCAP schemas)
+        assert msg_pkg in exec_depends("ltv_nodes")
+    assert {"launch", "launch_ros", "ament_index_python"} <= exec_depends("ltv_bringup")
+
+
+def test_import_graph_check_catches_a_missing_and_an_extra_dependency(monkeypatch):
+    """The check above is not vacuous: drop a declared dependency, or add one, and it fails."""
+    real = exec_depends
+    monkeypatch.setitem(globals(), "exec_depends", lambda pkg: real(pkg) - {"ltv_assembly"})
+    with pytest.raises(AssertionError, match=r"imported but not declared \['ltv_assembly'\]"):
+        test_declared_workspace_dependencies_are_the_imports("ltv_nodes")
+    monkeypatch.setitem(globals(), "exec_depends", lambda pkg: real(pkg) | {"ltv_rcs"})
+    with pytest.raises(AssertionError, match=r"declared but not imported \['ltv_rcs'\]"):
+        test_declared_workspace_dependencies_are_the_imports("ltv_plant")
 
 
 @pytest.mark.parametrize("pkg", list(PACKAGES))
 def test_console_scripts_resolve_to_functions(pkg):
     scripts = console_scripts(pkg)
-    assert scripts == PACKAGES[pkg]
+    assert scripts == PACKAGES[pkg][1]
     for name, target in scripts.items():
         module, _, func = target.partition(":")
         assert module.split(".")[0] == pkg, f"{name}: {target} is not in package {pkg}"
         assert callable(getattr(importlib.import_module(module), func)), target
 
 
+def readme_package_table() -> dict[str, tuple[str, set[str]]]:
+    """ros_ws/README.md's package table: package -> (sources cell, workspace dependencies)."""
+    rows = {}
+    for line in (ROOT / "ros_ws" / "README.md").read_text().splitlines():
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if len(cells) >= 4 and re.fullmatch(r"`(ltv\w*)`", cells[1]):
+            deps = set(re.findall(r"`(ltv\w*)`", cells[3]))
+            rows[cells[1].strip("`")] = (cells[2], deps)
+    return rows
+
+
+def test_readme_table_states_the_layers_and_dependencies():
+    rows = readme_package_table()
+    assert set(rows) == set(PACKAGES)
+    for pkg, (sources, deps) in rows.items():
+        expected = f"`src/{PACKAGES[pkg][0]}/{pkg}`" if PACKAGES[pkg][0] else "`launch/`, `scenarios/`"
+        assert sources == expected, pkg
+        assert deps == workspace_depends(pkg), f"ros_ws/README.md: {pkg} depends on {sorted(workspace_depends(pkg))}"
+    text = (ROOT / "ros_ws" / "README.md").read_text().lower()
+    assert "cycle" not in text.replace("acyclic", "") and "defect" not in text
+
+
 def test_launch_file_parses_and_names_existing_executables():
     tree = ast.parse(LAUNCH_FILE.read_text(), filename=str(LAUNCH_FILE))
     functions = {n.name for n in tree.body if isinstance(n, ast.FunctionDef)}
     assert "generate_launch_description" in functions
-    graph = next(ast.literal_eval(n.value) for n in tree.body
-                 if isinstance(n, ast.Assign) and getattr(n.targets[0], "id", None) == "GRAPH_NODES")
+    graph = graph_nodes()
     assert [exe for _, exe in graph] == ["recorder", "sensors", "rcs", "gnc", "plant"]
-    assert graph[-1] == ("ltv_plant", "plant"), "the plant starts last, as with ltv run"
+    assert graph[-1] == ("ltv_nodes", "plant"), "the plant starts last, as with ltv run"
+    from ltv_engines.orchestrator import NODE_MODULES  # what `ltv run` starts
+
     for package, executable in graph:
         assert executable in console_scripts(package), f"{package} has no executable {executable}"
+        assert console_scripts(package)[executable] == f"{NODE_MODULES[executable]}:main", executable
+    assert {exe for _, exe in graph} == set(NODE_MODULES)
 
 
 def test_launch_setup_gives_the_nodes_their_parameters(monkeypatch, tmp_path):
@@ -307,21 +500,34 @@ needs_colcon = pytest.mark.skipif(
            "or set LTV_COLCON=/path/to/colcon")
 
 
-@pytest.fixture(scope="module")
-def colcon_install(tmp_path_factory):
-    base = tmp_path_factory.mktemp("colcon")
+def colcon_build(base: Path, *selection: str) -> types.SimpleNamespace:
+    """``colcon list`` and ``colcon build [selection]`` of ros_ws/src into ``base`` (never into ros_ws/)."""
     colcon = colcon_executable()
     env = dict(os.environ, COLCON_HOME=str(base / "colcon_home"))
-    listing = subprocess.run([colcon, "--log-base", str(base / "log"), "list", "--base-paths", str(WS_SRC)],
-                             cwd=base, env=env, capture_output=True, text=True, timeout=120)
+    listing = subprocess.run([colcon, "--log-base", str(base / "log"), "list", "--base-paths", str(WS_SRC),
+                              *selection], cwd=base, env=env, capture_output=True, text=True, timeout=120)
     assert listing.returncode == 0, listing.stderr
     build = subprocess.run(
         [colcon, "--log-base", str(base / "log"), "build", "--base-paths", str(WS_SRC),
          "--build-base", str(base / "build"), "--install-base", str(base / "install"),
-         "--event-handlers", "console_direct-"],
+         "--event-handlers", "console_direct-", *selection],
         cwd=base, env=env, capture_output=True, text=True, timeout=300)
     assert build.returncode == 0, f"colcon build failed:\n{build.stdout}\n{build.stderr}"
     return types.SimpleNamespace(base=base, install=base / "install", listing=listing.stdout, log=build.stdout)
+
+
+@pytest.fixture(scope="module")
+def colcon_install(tmp_path_factory):
+    return colcon_build(tmp_path_factory.mktemp("colcon"))
+
+
+@pytest.fixture(scope="module")
+def colcon_nodes_install(tmp_path_factory):
+    return colcon_build(tmp_path_factory.mktemp("colcon-nodes"), "--packages-up-to", "ltv_nodes")
+
+
+def installed_packages(install: Path) -> set[str]:
+    return {p.name for p in install.iterdir() if (p / "share" / p.name / "package.xml").is_file()}
 
 
 @needs_colcon
@@ -333,8 +539,9 @@ def test_colcon_identifies_every_package_as_ament_python(colcon_install):
 @needs_colcon
 def test_colcon_build_installs_executables_index_and_launch(colcon_install):
     inst = colcon_install.install
-    assert "6 packages finished" in colcon_install.log
-    for pkg, scripts in PACKAGES.items():
+    assert f"{len(PACKAGES)} packages finished" in colcon_install.log
+    assert installed_packages(inst) == set(PACKAGES)
+    for pkg, (_, scripts) in PACKAGES.items():
         assert (inst / pkg / "share" / "ament_index" / "resource_index" / "packages" / pkg).is_file()
         assert (inst / pkg / "share" / pkg / "package.xml").is_file()
         for exe in scripts:
@@ -343,10 +550,15 @@ def test_colcon_build_installs_executables_index_and_launch(colcon_install):
     assert (share / "launch" / "sil.launch.py").is_file()
     assert sorted(p.name for p in (share / "scenarios").iterdir()) == sorted(
         p.name for p in (ROOT / "scenarios").glob("*.yaml"))
-    # real copies in the install tree (not links back into the repository)
+    # real copies in the install tree (not links back into the repository), subpackages included
     site = next((inst / "ltv_msgs_py" / "lib").glob("python3*/site-packages"))
     assert (site / "ltv_msgs_py" / "fastdds_localhost.xml").is_file()
     assert not (site / "ltv_msgs_py").is_symlink()
+    for pkg in PYTHON_PACKAGES:
+        site = next((inst / pkg / "lib").glob("python3*/site-packages"))
+        installed = {f.relative_to(site / pkg) for f in (site / pkg).rglob("*.py")}
+        sources = {f.relative_to(ROOT / "src" / PACKAGES[pkg][0] / pkg) for f in python_sources(pkg)}
+        assert installed == sources, f"{pkg}: not installed {sorted(map(str, sources - installed))}"
 
 
 def sourced_environment(install: Path) -> dict[str, str]:
@@ -357,23 +569,72 @@ def sourced_environment(install: Path) -> dict[str, str]:
     return dict(item.split("=", 1) for item in out.stdout.decode().split("\0") if "=" in item)
 
 
+# Runs a script with this interpreter (which has rclpy and the other PyPI packages) but without
+# the project's editable install, so that the workspace packages come from the colcon install
+# alone: a package missing from it cannot be imported from the checkout instead.
+WITHOUT_EDITABLE_INSTALL = """\
+import runpy, sys
+def _editable(obj):
+    return (getattr(obj, '__module__', None) or type(obj).__module__ or '').startswith('__editable__')
+sys.meta_path[:] = [f for f in sys.meta_path if not _editable(f)]
+sys.path_hooks[:] = [h for h in sys.path_hooks if not _editable(h)]
+sys.path[:] = [p for p in sys.path if '__editable__' not in p]
+sys.path_importer_cache.clear()
+sys.argv = sys.argv[1:]
+runpy.run_path(sys.argv[0], run_name='__main__')
+"""
+
+
+def run_isolated(script: Path, *args: str, **kwargs) -> list[str]:
+    return [sys.executable, "-c", WITHOUT_EDITABLE_INSTALL, str(script), *args]
+
+
+IMPORT_PROBE = """\
+import importlib, json, sys
+out = {}
+for m in sys.argv[1:]:
+    try:
+        out[m] = importlib.import_module(m).__file__
+    except ImportError as e:
+        out[m] = None
+print(json.dumps(out))
+"""
+
+
+def probe_imports(install: Path, tmp_path: Path, modules: list[str]) -> dict[str, str | None]:
+    probe = tmp_path / "probe.py"
+    probe.write_text(IMPORT_PROBE)
+    out = subprocess.run(run_isolated(probe, *modules), env=sourced_environment(install), cwd=tmp_path,
+                         capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    return json.loads(out.stdout)
+
+
 @needs_colcon
-def test_installed_packages_import_from_the_install_tree(colcon_install):
+def test_installed_packages_import_from_the_install_tree(colcon_install, tmp_path):
     env = sourced_environment(colcon_install.install)
     ament = env["AMENT_PREFIX_PATH"].split(os.pathsep)
     for pkg in PACKAGES:
         assert str(colcon_install.install / pkg) in ament, f"{pkg} missing from AMENT_PREFIX_PATH"
-    code = ("import importlib, json, sys; mods = sys.argv[1:]; "
-            "print(json.dumps({m: importlib.import_module(m).__file__ for m in mods}))")
-    mods = ["ltv_msgs_py.ros", "ltv_nodes.plant", "ltv_nodes.sensors", "ltv_nodes.gnc",
-            "ltv_nodes.rcs", "ltv_nodes.recorder", "ltv.cli"]
-    out = subprocess.run([sys.executable, "-c", code, *mods], env=env, cwd=colcon_install.base,
-                         capture_output=True, text=True, timeout=120)
-    assert out.returncode == 0, out.stderr
-    import json
-
-    for mod, path in json.loads(out.stdout).items():
+    mods = ["ltv_msgs_py.ros", "ltv_assembly.build", "ltv_nodes.plant", "ltv_nodes.sensors", "ltv_nodes.gnc",
+            "ltv_nodes.rcs", "ltv_nodes.recorder", "ltv_engines.orchestrator", "ltv_tools.report", "ltv.cli"]
+    for mod, path in probe_imports(colcon_install.install, tmp_path, mods).items():
+        assert path is not None, f"{mod} does not import from the install"
         assert Path(path).is_relative_to(colcon_install.install), f"{mod} imported from {path}"
+
+
+@needs_colcon
+def test_packages_up_to_ltv_nodes_install_the_nodes_and_the_layers_below(colcon_nodes_install, tmp_path):
+    inst = colcon_nodes_install.install
+    assert installed_packages(inst) == NODES_CLOSURE
+    listed = {line.split("\t")[0] for line in colcon_nodes_install.listing.splitlines() if line.strip()}
+    assert listed == NODES_CLOSURE
+    for exe in PACKAGES["ltv_nodes"][1]:
+        assert os.access(inst / "ltv_nodes" / "lib" / "ltv_nodes" / exe, os.X_OK), exe
+    found = probe_imports(inst, tmp_path, ["ltv_nodes.plant", "ltv_nodes.recorder", "ltv_engines", "ltv"])
+    assert found["ltv_engines"] is None and found["ltv"] is None, "the probe must not see the checkout"
+    assert Path(found["ltv_nodes.plant"]).is_relative_to(inst)
+    assert Path(found["ltv_nodes.recorder"]).is_relative_to(inst)
 
 
 SHORT_SCENARIO = """\
@@ -391,28 +652,28 @@ sensors:
 
 @needs_colcon
 @pytest.mark.ros
-def test_installed_graph_flies_as_the_launch_file_starts_it(colcon_install, monkeypatch, tmp_path):
+def test_nodes_built_up_to_ltv_nodes_fly_as_the_launch_file_starts_them(colcon_install, colcon_nodes_install,
+                                                                       monkeypatch, tmp_path):
     """What ``ros2 launch ltv_bringup sil.launch.py`` would start, without ros2 launch: the
-    launch file's own node list and parameters, the installed executables (run with this
-    interpreter, which has rclpy), the environment of install/setup.bash."""
-    import json
-
+    launch file's own node list and parameters (with the installed ltv_bringup share folder),
+    the executables of ``colcon build --packages-up-to ltv_nodes`` run with this interpreter
+    (which has rclpy) but not its editable install, the environment of that install's setup.bash."""
     scenario = tmp_path / "short.yaml"
     scenario.write_text(SHORT_SCENARIO)
     share = colcon_install.install / "ltv_bringup" / "share" / "ltv_bringup"
     _, _, actions = evaluate_launch(monkeypatch, tmp_path, share_dir=share, scenario=scenario,
                                     run_dir=tmp_path / "run", startup_timeout_s=60.0)
     specs = node_specs(actions)
-    env = sourced_environment(colcon_install.install)
+    install = colcon_nodes_install.install
+    env = sourced_environment(install)
     domain = os.environ.get("LTV_TEST_DOMAIN_ID") or str(131 + os.getpid() % 30)
     env.update(ROS_DOMAIN_ID=domain, ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST",
-               FASTRTPS_DEFAULT_PROFILES_FILE=str(ROOT / "src" / "2_contract" / "ltv_msgs_py" / "fastdds_localhost.xml"))
+               FASTRTPS_DEFAULT_PROFILES_FILE=str(FASTDDS_PROFILE))
     run_dir = tmp_path / "run"
     procs = {}
     try:
         for package, executable, params in specs:
-            argv = [sys.executable, str(colcon_install.install / package / "lib" / package / executable),
-                    "--ros-args"]
+            argv = run_isolated(install / package / "lib" / package / executable) + ["--ros-args"]
             for k, v in params.items():
                 argv += ["-p", f"{k}:={str(v).lower() if isinstance(v, bool) else v}"]
             log = open(run_dir / f"{executable}.log", "wb")

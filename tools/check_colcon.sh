@@ -1,7 +1,10 @@
 #!/usr/bin/env bash
 # Check the colcon workspace ros_ws/ without a ROS installation (for CI).
 #
-#   tools/check_colcon.sh [VENV_DIR]        (default /tmp/ltv-colcon-venv)
+#   tools/check_colcon.sh [VENV_DIR]   (default $LTV_COLCON_VENV, else /tmp/ltv-colcon-venv)
+#
+# Two checks running at once on one machine (e.g. CI and a developer) should pass
+# different venvs: the venv is deleted and re-created when the pins below change.
 #
 # 1. a throwaway venv (never the project's .venv) with pinned colcon packages
 #    from PyPI; re-created only when the pins below change;
@@ -97,7 +100,7 @@ for variant in plain symlink; do
         --base-paths "$ROOT/ros_ws/src" \
         --build-base "$WORK/build-$variant" --install-base "$WORK/install-$variant" \
         --event-handlers console_cohesion- summary+ status-)
-    for exe in ltv_plant/plant ltv_plant/sensors ltv_gnc/gnc ltv_rcs/rcs ltv/recorder; do
+    for exe in ltv_nodes/plant ltv_nodes/sensors ltv_nodes/gnc ltv_nodes/rcs ltv_nodes/recorder ltv/ltv; do
         test -x "$WORK/install-$variant/${exe%/*}/lib/${exe%/*}/${exe#*/}" \
             || { echo "check_colcon: $variant build lacks lib/${exe%/*}/${exe#*/}" >&2; exit 1; }
     done

@@ -3,16 +3,14 @@
 <package format="3">
   <name>ltv</name>
   <version>0.1.0</version>
-  <description>LTV SIL orchestration (ltv CLI), recorder node and the shared node plumbing (ltv_nodes.runtime).</description>
+  <description>LTV SIL application: the Python API and the ltv command line.</description>
   <maintainer email="ltv-sil@example.com">LTV SIL team</maintainer>
   <license>TODO: License declaration</license>
 
-  <exec_depend>ltv_msgs_py</exec_depend>
-  <exec_depend>ltv_plant</exec_depend>
+  <exec_depend>ltv_assembly</exec_depend>
   <exec_depend>ltv_gnc</exec_depend>
-  <exec_depend>ltv_rcs</exec_depend>
-  <exec_depend>rclpy</exec_depend>
-  <exec_depend>ament_index_python</exec_depend>
+  <exec_depend>ltv_engines</exec_depend>
+  <exec_depend>ltv_tools</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>

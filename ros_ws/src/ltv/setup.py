@@ -1,6 +1,6 @@
-"""ament_python package ltv: the sources are the repository's top-level ``ltv/``
-folder, reached through the symlink ``ltv -> ../../../ltv`` next to this file
-(see ros_ws/README.md: no copy of the sources lives in the workspace)."""
+"""ament_python package ltv (layer src/6_app/): the sources are the repository's
+``src/6_app/ltv/``, reached through the symlink ``ltv -> ../../../src/6_app/ltv``
+next to this file (see ros_ws/README.md: no copy of the sources lives in the workspace)."""
 from setuptools import find_packages, setup
 
 package_name = 'ltv'
@@ -17,11 +17,10 @@ setup(
     zip_safe=False,
     maintainer='LTV SIL team',
     maintainer_email='ltv-sil@example.com',
-    description='LTV SIL orchestration, recorder and node plumbing',
+    description='LTV SIL API and command line',
     license='TODO: License declaration',
     entry_points={
         'console_scripts': [
-            'recorder = ltv_nodes.recorder:main',
             'ltv = ltv.cli:main',
         ],
     },

@@ -7,11 +7,7 @@
   <maintainer email="ltv-sil@example.com">LTV SIL team</maintainer>
   <license>TODO: License declaration</license>
 
-  <exec_depend>ltv</exec_depend>
-  <exec_depend>ltv_msgs_py</exec_depend>
-  <exec_depend>ltv_plant</exec_depend>
-  <exec_depend>ltv_gnc</exec_depend>
-  <exec_depend>ltv_rcs</exec_depend>
+  <exec_depend>ltv_nodes</exec_depend>
   <exec_depend>launch</exec_depend>
   <exec_depend>launch_ros</exec_depend>
   <exec_depend>ament_index_python</exec_depend>

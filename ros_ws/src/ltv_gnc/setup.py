@@ -1,14 +1,14 @@
-"""ament_python package ltv_gnc: the sources are the repository's top-level ``ltv_gnc/``
-folder, reached through the symlink ``ltv_gnc -> ../../../ltv_gnc`` next to this file
-(see ros_ws/README.md: no copy of the sources lives in the workspace)."""
-from setuptools import setup
+"""ament_python package ltv_gnc (layer src/1_models/): the sources are the repository's
+``src/1_models/ltv_gnc/``, reached through the symlink ``ltv_gnc -> ../../../src/1_models/ltv_gnc``
+next to this file (see ros_ws/README.md: no copy of the sources lives in the workspace)."""
+from setuptools import find_packages, setup
 
 package_name = 'ltv_gnc'
 
 setup(
     name=package_name,
     version='0.1.0',
-    packages=[package_name],
+    packages=find_packages(include=[package_name, package_name + '.*']),
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
@@ -17,11 +17,10 @@ setup(
     zip_safe=False,
     maintainer='LTV SIL team',
     maintainer_email='ltv-sil@example.com',
-    description='LTV SIL built-in GNC node',
+    description='LTV SIL GNC models',
     license='TODO: License declaration',
     entry_points={
         'console_scripts': [
-            'gnc = ltv_nodes.gnc:main',
         ],
     },
 )

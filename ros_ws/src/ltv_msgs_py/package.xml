@@ -3,7 +3,7 @@
 <package format="3">
   <name>ltv_msgs_py</name>
   <version>0.1.0</version>
-  <description>LTV SIL interface contract: topic names, array layouts, ranges, QoS (pure Python, standard ROS 2 message types).</description>
+  <description>LTV SIL interface contract: topic names, array layouts, ranges, rates, QoS, CDR codec and ROS message conversion (standard ROS 2 message types).</description>
   <maintainer email="ltv-sil@example.com">LTV SIL team</maintainer>
   <license>TODO: License declaration</license>
 

@@ -1,14 +1,14 @@
-"""ament_python package ltv_msgs_py: the sources are the repository's top-level ``ltv_msgs_py/``
-folder, reached through the symlink ``ltv_msgs_py -> ../../../ltv_msgs_py`` next to this file
-(see ros_ws/README.md: no copy of the sources lives in the workspace)."""
-from setuptools import setup
+"""ament_python package ltv_msgs_py (layer src/2_contract/): the sources are the repository's
+``src/2_contract/ltv_msgs_py/``, reached through the symlink ``ltv_msgs_py -> ../../../src/2_contract/ltv_msgs_py``
+next to this file (see ros_ws/README.md: no copy of the sources lives in the workspace)."""
+from setuptools import find_packages, setup
 
 package_name = 'ltv_msgs_py'
 
 setup(
     name=package_name,
     version='0.1.0',
-    packages=[package_name],
+    packages=find_packages(include=[package_name, package_name + '.*']),
     package_data={package_name: ['*.xml']},  # fastdds_localhost.xml
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),

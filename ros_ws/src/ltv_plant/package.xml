@@ -3,20 +3,10 @@
 <package format="3">
   <name>ltv_plant</name>
   <version>0.1.0</version>
-  <description>LTV SIL 6DOF plant and sensor/wind nodes.</description>
+  <description>LTV SIL models: 6DOF plant, actuators, atmosphere, wind and sensor blocks (numpy only, no ROS).</description>
   <maintainer email="ltv-sil@example.com">LTV SIL team</maintainer>
   <license>TODO: License declaration</license>
 
-  <!-- The ROS nodes of this package also import ltv_nodes.runtime (package `ltv`), and `ltv`
-       imports this package (ltv_assembly.build).  package.xml cannot declare that cycle (colcon
-       refuses circular dependencies), so only `ltv` -> this package is declared; build
-       the whole workspace, or select the packages up to ltv_bringup (see ros_ws/README.md). -->
-  <exec_depend>ltv_msgs_py</exec_depend>
-  <exec_depend>rclpy</exec_depend>
-  <exec_depend>std_msgs</exec_depend>
-  <exec_depend>sensor_msgs</exec_depend>
-  <exec_depend>geometry_msgs</exec_depend>
-  <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
 
   <export>

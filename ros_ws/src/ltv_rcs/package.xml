@@ -3,18 +3,11 @@
 <package format="3">
   <name>ltv_rcs</name>
   <version>0.1.0</version>
-  <description>LTV SIL PWPF RCS driver node.</description>
+  <description>LTV SIL models: reaction control system (PWPF modulator) block (numpy, no ROS).</description>
   <maintainer email="ltv-sil@example.com">LTV SIL team</maintainer>
   <license>TODO: License declaration</license>
 
-  <!-- The ROS nodes of this package also import ltv_nodes.runtime (package `ltv`), and `ltv`
-       imports this package (ltv_assembly.build).  package.xml cannot declare that cycle (colcon
-       refuses circular dependencies), so only `ltv` -> this package is declared; build
-       the whole workspace, or select the packages up to ltv_bringup (see ros_ws/README.md). -->
-  <exec_depend>ltv_msgs_py</exec_depend>
   <exec_depend>ltv_plant</exec_depend>
-  <exec_depend>rclpy</exec_depend>
-  <exec_depend>std_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
 
   <export>

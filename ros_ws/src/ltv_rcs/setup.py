@@ -1,14 +1,14 @@
-"""ament_python package ltv_rcs: the sources are the repository's top-level ``ltv_rcs/``
-folder, reached through the symlink ``ltv_rcs -> ../../../ltv_rcs`` next to this file
-(see ros_ws/README.md: no copy of the sources lives in the workspace)."""
-from setuptools import setup
+"""ament_python package ltv_rcs (layer src/1_models/): the sources are the repository's
+``src/1_models/ltv_rcs/``, reached through the symlink ``ltv_rcs -> ../../../src/1_models/ltv_rcs``
+next to this file (see ros_ws/README.md: no copy of the sources lives in the workspace)."""
+from setuptools import find_packages, setup
 
 package_name = 'ltv_rcs'
 
 setup(
     name=package_name,
     version='0.1.0',
-    packages=[package_name],
+    packages=find_packages(include=[package_name, package_name + '.*']),
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
@@ -17,11 +17,10 @@ setup(
     zip_safe=False,
     maintainer='LTV SIL team',
     maintainer_email='ltv-sil@example.com',
-    description='LTV SIL PWPF RCS driver node',
+    description='LTV SIL RCS model',
     license='TODO: License declaration',
     entry_points={
         'console_scripts': [
-            'rcs = ltv_nodes.rcs:main',
         ],
     },
 )

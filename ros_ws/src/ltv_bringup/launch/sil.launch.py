@@ -26,11 +26,11 @@ from launch_ros.actions import Node
 # the plant starts last, once every other node can answer its first tick.
 # tests/test_colcon.py checks these against the packages' console_scripts.
 GRAPH_NODES = (
-    ('ltv', 'recorder'),
-    ('ltv_plant', 'sensors'),
-    ('ltv_rcs', 'rcs'),
-    ('ltv_gnc', 'gnc'),
-    ('ltv_plant', 'plant'),
+    ('ltv_nodes', 'recorder'),
+    ('ltv_nodes', 'sensors'),
+    ('ltv_nodes', 'rcs'),
+    ('ltv_nodes', 'gnc'),
+    ('ltv_nodes', 'plant'),
 )
 
 ARGUMENTS = (
@@ -39,7 +39,7 @@ ARGUMENTS = (
     ('seed', '0', 'random seed of the sensors, turbulence and dispersion'),
     ('disperse', 'false', 'draw the parameter dispersion from the seed'),
     ('mode', 'lockstep', 'lockstep (deterministic) or realtime'),
-    ('gnc', 'builtin', 'builtin: start ltv_gnc; external: wait for a GNC on the contract topics'),
+    ('gnc', 'builtin', 'builtin: start the gnc node; external: wait for a GNC on the contract topics'),
     ('run_dir', '', 'folder for run.mcap and node-*.json (default: ./runs/launch-<date>-<time>)'),
     ('gnc_timeout_s', '5.0', 'plant watchdog: failsafe after this long without a GNC command'),
     ('startup_timeout_s', '120.0', 'how long the plant waits for the graph to be ready'),

@@ -1,0 +1,22 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>ltv_engines</name>
+  <version>0.1.0</version>
+  <description>LTV SIL engines: the one tick (block order), in-process, batch and ROS-graph orchestration, run summary.</description>
+  <maintainer email="ltv-sil@example.com">LTV SIL team</maintainer>
+  <license>TODO: License declaration</license>
+
+  <exec_depend>ltv_msgs_py</exec_depend>
+  <exec_depend>ltv_assembly</exec_depend>
+  <exec_depend>ltv_plant</exec_depend>
+  <exec_depend>ltv_gnc</exec_depend>
+  <exec_depend>ltv_nodes</exec_depend>
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>
