@@ -518,7 +518,18 @@ def colcon_build(base: Path, *selection: str) -> types.SimpleNamespace:
 
 @pytest.fixture(scope="module")
 def colcon_install(tmp_path_factory):
-    return colcon_build(tmp_path_factory.mktemp("colcon"))
+    """The whole workspace built; tools/check_colcon.sh passes its own plain build of it
+    (``LTV_COLCON_PREBUILT``: install-plain/ and build-plain.log) instead of a second one."""
+    prebuilt = os.environ.get("LTV_COLCON_PREBUILT")
+    if not prebuilt:
+        return colcon_build(tmp_path_factory.mktemp("colcon"))
+    base = tmp_path_factory.mktemp("colcon")
+    env = dict(os.environ, COLCON_HOME=str(base / "colcon_home"))
+    listing = subprocess.run([colcon_executable(), "--log-base", str(base / "log"), "list", "--base-paths",
+                              str(WS_SRC)], cwd=base, env=env, capture_output=True, text=True, timeout=120)
+    assert listing.returncode == 0, listing.stderr
+    return types.SimpleNamespace(base=base, install=Path(prebuilt) / "install-plain", listing=listing.stdout,
+                                 log=(Path(prebuilt) / "build-plain.log").read_text())
 
 
 @pytest.fixture(scope="module")
@@ -652,17 +663,15 @@ sensors:
 
 @needs_colcon
 @pytest.mark.ros
-def test_nodes_built_up_to_ltv_nodes_fly_as_the_launch_file_starts_them(colcon_install, colcon_nodes_install,
-                                                                       monkeypatch, tmp_path):
+def test_nodes_built_up_to_ltv_nodes_fly_as_the_launch_file_starts_them(colcon_nodes_install, monkeypatch,
+                                                                       tmp_path):
     """What ``ros2 launch ltv_bringup sil.launch.py`` would start, without ros2 launch: the
-    launch file's own node list and parameters (with the installed ltv_bringup share folder),
-    the executables of ``colcon build --packages-up-to ltv_nodes`` run with this interpreter
+    launch file's own node list and parameters, the executables of ``colcon build --packages-up-to ltv_nodes`` run with this interpreter
     (which has rclpy) but not its editable install, the environment of that install's setup.bash."""
     scenario = tmp_path / "short.yaml"
     scenario.write_text(SHORT_SCENARIO)
-    share = colcon_install.install / "ltv_bringup" / "share" / "ltv_bringup"
-    _, _, actions = evaluate_launch(monkeypatch, tmp_path, share_dir=share, scenario=scenario,
-                                    run_dir=tmp_path / "run", startup_timeout_s=60.0)
+    _, _, actions = evaluate_launch(monkeypatch, tmp_path, scenario=scenario, run_dir=tmp_path / "run",
+                                    startup_timeout_s=60.0)
     specs = node_specs(actions)
     install = colcon_nodes_install.install
     env = sourced_environment(install)

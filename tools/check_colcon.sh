@@ -11,12 +11,14 @@
 # 2. `colcon build` of ros_ws/src, plain and with --symlink-install, into a
 #    temporary directory (nothing is written into the repository);
 # 3. tests/test_colcon.py with LTV_COLCON pointing to that colcon, run by the
-#    project's interpreter (.venv, which has rclpy): the build again, what it
-#    installs, and the installed nodes flying a short scenario.
+#    project's interpreter (.venv, which has rclpy): the plain build (reused,
+#    LTV_COLCON_PREBUILT) and a build up to ltv_nodes, what they
+#    installs, and the nodes of `--packages-up-to ltv_nodes` flying a short scenario.
 #
 # What this cannot check: `ros2 launch` itself (launch/launch_ros are not on
 # PyPI), rosdep keys, and a build against /opt/ros/jazzy.  See ros_ws/README.md.
-# Takes ~1 min with a fresh venv (pip), ~30 s when the venv is reused.
+# Takes a few minutes (~10 colcon package builds x 3 plus a short flight); the venv
+# is reused while the pins stay the same.
 set -euo pipefail
 
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -99,7 +101,7 @@ for variant in plain symlink; do
     (cd "$WORK" && "$COLCON" --log-base "$WORK/log-$variant" build "${flags[@]}" \
         --base-paths "$ROOT/ros_ws/src" \
         --build-base "$WORK/build-$variant" --install-base "$WORK/install-$variant" \
-        --event-handlers console_cohesion- summary+ status-)
+        --event-handlers console_cohesion- summary+ status-) | tee "$WORK/build-$variant.log"
     for exe in ltv_nodes/plant ltv_nodes/sensors ltv_nodes/gnc ltv_nodes/rcs ltv_nodes/recorder ltv/ltv; do
         test -x "$WORK/install-$variant/${exe%/*}/lib/${exe%/*}/${exe#*/}" \
             || { echo "check_colcon: $variant build lacks lib/${exe%/*}/${exe#*/}" >&2; exit 1; }
@@ -113,7 +115,8 @@ if [ -n "$(find "$ROOT/ros_ws" -name '*.egg-info' -o -path "$ROOT/ros_ws/build" 
 fi
 
 if [ -x "$PROJECT_PY" ]; then
-    (cd "$ROOT" && LTV_COLCON="$COLCON" ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST \
+    # the tests reuse the plain build above (LTV_COLCON_PREBUILT) rather than build it again
+    (cd "$ROOT" && LTV_COLCON="$COLCON" LTV_COLCON_PREBUILT="$WORK" ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST \
         FASTRTPS_DEFAULT_PROFILES_FILE="$ROOT/src/2_contract/ltv_msgs_py/fastdds_localhost.xml" \
         "$PROJECT_PY" -m pytest -q -p no:cacheprovider tests/test_colcon.py)
 else
