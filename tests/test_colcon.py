@@ -596,7 +596,7 @@ runpy.run_path(sys.argv[0], run_name='__main__')
 """
 
 
-def run_isolated(script: Path, *args: str, **kwargs) -> list[str]:
+def run_isolated(script: Path, *args: str) -> list[str]:
     return [sys.executable, "-c", WITHOUT_EDITABLE_INSTALL, str(script), *args]
 
 
@@ -606,7 +606,7 @@ out = {}
 for m in sys.argv[1:]:
     try:
         out[m] = importlib.import_module(m).__file__
-    except ImportError as e:
+    except ImportError:
         out[m] = None
 print(json.dumps(out))
 """
