@@ -435,3 +435,27 @@ def test_readme_monte_carlo_table_matches_a_fresh_campaign(tmp_path, name, label
             decimals = len(cell.split(".")[1]) if "." in cell else 0
             assert abs(float(cell) - s[key][stat]) <= 0.5 * 10 ** -decimals + 1e-9, (label, key, stat, cell,
                                                                                     s[key][stat])
+
+
+def test_report_of_an_envelope_folder(tmp_path):
+    """`ltv report` on an `ltv envelope` folder (written here by hand in its format: no flight needed)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    folder = tmp_path / "env"
+    folder.mkdir()
+    point = {"speed_mps": 10.0, "altitude_m": None, "braking_rule": "fixed", "braking_altitude_m": 5.0,
+             "max_m": 1500.0, "first_infeasible_m": 1600.0, "limiting": "fuel"}
+    (folder / "envelope.json").write_text(json.dumps({"kind": "altitude", "points": [point], "peak": None,
+                                                      "paper": {"peak_m": 2400.0, "speed_mps": 21.0}}))
+    (folder / "envelope_altitude.csv").write_text("speed_mps,max_m\n10,1500\n")
+    fig, ax = plt.subplots()
+    ax.plot([5, 10, 15], [1000, 1500, 1200])
+    fig.savefig(folder / "envelope_altitude.png")
+    plt.close(fig)
+    proc = ltv("report", folder)
+    assert proc.returncode == 0, proc.stderr
+    page = (folder / "report" / "index.html").read_text()
+    assert "envelope_altitude.png" in page and "fuel" in page and "1500" in page and "envelope_altitude.csv" in page

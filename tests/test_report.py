@@ -67,7 +67,11 @@ def test_report_of_a_ros_run_folder_is_an_offline_page(run, tmp_path):
     assert summary["status"] in page and "data from run.mcap (501 ticks)" in page
     # scenario 1: Figures 7, 8, 13, 14, next to the page, linked relatively
     pngs = sorted(p.name for p in index.parent.glob("*.png"))
-    assert [n[:5] for n in pngs] == ["fig07", "fig08", "fig13", "fig14"]
+    paper = [n for n in pngs if n.startswith("fig")]
+    assert [n[:5] for n in paper] == ["fig07", "fig08", "fig13", "fig14"]
+    # and the engineering figures of issue 15, each with its caption
+    assert sorted(set(pngs) - set(paper)) == ["attitude.png", "gimbals_throttle.png", "navigation_error.png",
+                                              "rcs_pwpf.png"]
     srcs = re.findall(r"src='([^']+)'", page)
     assert sorted(srcs) == pngs
     links = re.findall(r"(?:src|href)='([^']+)'", page)

@@ -4,6 +4,7 @@ from __future__ import annotations
 import json
 import math
 import sys
+import textwrap
 from pathlib import Path
 
 from ltv_assembly.scenario import load
@@ -41,8 +42,11 @@ def cmd_trim(args) -> int:
     if args.json:
         Path(args.json).write_text(json.dumps(rows, indent=2) + "\n")
     if bad:
-        print(f"# {len(bad)} of {len(rows)} rows did not converge: no base movement there "
-              f"(the rows marked NOT CONVERGED)", file=sys.stderr)
+        dry = veh.mass_initial_kg - veh.propellant_kg
+        why = (" (all at the dry mass: the propellant is gone, the engine gives no thrust)"
+               if all(abs(r["mass_kg"] - dry) < 1e-9 for r in bad) else "")
+        print(f"\n# {len(bad)} of {len(rows)} rows did not converge: no base movement there (the rows marked "
+              f"NOT CONVERGED){why}", file=sys.stderr)
     return EXIT_OK
 
 
@@ -50,11 +54,12 @@ def cmd_trim(args) -> int:
 
 def add_parser(sub) -> None:
     t = sub.add_parser("trim", help="print the base movement (40)-(42) along a scenario",
-                       description="The base movement of eqs. (40)-(42) (trim pitch q3, throttle delta_T, gimbal "
-                                   "delta_n) for each evolution of the scenario at five masses from full to dry. "
-                                   "A row where Newton's method did not converge (no equilibrium exists, e.g. "
-                                   "the thrust cannot hold the dry vehicle's drag) is marked NOT CONVERGED, "
-                                   "with no numbers, and counted on stderr.")
+                       description=textwrap.fill(
+                           "The base movement of eqs. (40)-(42) (trim pitch q3, throttle delta_T, gimbal delta_n) "
+                           "for each evolution of the scenario at five masses from full to dry.  A row where "
+                           "Newton's method did not converge is marked NOT CONVERGED, with no numbers (the last "
+                           "iterate is not an equilibrium), and counted on stderr; --json keeps the iterate with "
+                           "\"converged\": false.", 78))
     t.add_argument("scenario", help=SCENARIO_HELP)
     t.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE", help=SET_HELP)
     t.add_argument("--json", metavar="FILE", help="also write the table as JSON to FILE")
