@@ -230,8 +230,8 @@ def _worker_progress():
 
 def fly_member_ros(cfg: dict, campaign_seed: int, member: int, run_dir: Path, progress=None) -> tuple[dict, dict]:
     """Fly one member through the ROS node graph (``run_graph``, disperse=True); return (row, summary)."""
-    from .ros.engine import summarise_graph
-    from .ros.orchestrator import run_graph
+    from ltv_engines.ros_engine import summarise_graph
+    from ltv_engines.orchestrator import run_graph
     from ltv_engines.summary import write_atomic
 
     seed = member_seed(campaign_seed, member)

@@ -376,8 +376,8 @@ def fly(scenario: str | Path | Mapping[str, Any], gnc_cmd: str | None = None, se
         summary = summarise(cfg, system, result, engine, seed)
         write_outputs(run_dir, summary, result)
     else:
-        from .ros.engine import progress_printer, summarise_graph
-        from .ros.orchestrator import run_graph
+        from ltv_engines.ros_engine import progress_printer, summarise_graph
+        from ltv_engines.orchestrator import run_graph
 
         callback = progress_printer() if progress is True else (progress or None)
         graph = run_graph(cfg, run_dir, seed, mode=mode, gnc=opts["gnc"], gnc_cmd=gnc_cmd, disperse=disperse,
