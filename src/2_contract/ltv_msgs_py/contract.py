@@ -142,7 +142,10 @@ COMMAND = Layout("ltv_gnc_command", (
     Element("gimbal_n_cmd", "rad", "pitch-channel deflection u_n (positive: nose toward -X0, +r)", -0.5, 0.5),
     Element("gimbal_m_cmd", "rad", "yaw-channel deflection u_m (positive: +q)", -0.5, 0.5),
     Element("roll_cmd", "1", "roll signal u_l for the PWPF driver, +-1 = full RCS moment", -10.0, 10.0),
-), "what a GNC sends; gimbal commands are further limited to the scenario's actuators.gimbal_max_deg")
+), "what a GNC sends.  Gimbal rule: a command whose gimbal_n_cmd or gimbal_m_cmd exceeds the scenario's "
+   "actuators.gimbal_max_deg (in radians) in magnitude is rejected and counted like any other out-of-range "
+   "value, never clipped; the accepted range of each gimbal element is therefore "
+   "[-min(0.5, gimbal_max), +min(0.5, gimbal_max)] rad")
 
 STATUS = Layout("ltv_gnc_status", (
     _STAMP,
@@ -190,6 +193,21 @@ QOS_LOCKSTEP = QosSpec()
 QOS_READY = QosSpec("reliable", "volatile", "keep_last", 10)
 """/ltv/sync/ready: repeated every READY_PERIOD_S until the flight starts, so volatile is enough."""
 READY_PERIOD_S = 0.2
+QOS_END = QosSpec("reliable", "transient_local", "keep_last", 1)
+"""/ltv/sync/end: published once; transient local, so a GNC that subscribes late still receives it."""
+END_GRACE_S = 2.0
+"""An external GNC exits by itself within this many wall seconds of the end-of-run message."""
+END_REASONS = {
+    "touchdown": "the vehicle touched down (status landed or crashed)",
+    "timeout": "run.timeout_s of simulated time was reached",
+    "failsafe": "the watchdog cut the engine and the vehicle came to rest (status gnc_timeout)",
+    "aborted": "a node stopped the flight (stall, node failure)",
+    "interrupted": "the run was interrupted (Ctrl-C)",
+}
+"""The ``data`` of the end-of-run message: why the flight is over."""
+STAMP_TOLERANCE_S = 1e-6
+"""A stamp is on tick k = round(stamp * plant_hz) when |stamp - k / plant_hz| <= this; otherwise the
+message is rejected."""
 EXTERNAL_GRACE_S = 1.0
 """A GNC that never announces itself is accepted this long after its endpoints appear in the graph."""
 QOS_CLOCK = QosSpec("best_effort", "volatile", "keep_last", 1)
@@ -233,11 +251,20 @@ TOPICS: tuple[Topic, ...] = (
           "phase, references, trim and navigation estimate", STATUS, gnc_facing=True),
     Topic("thrusters", NAMESPACE + "/rcs/thrusters", MSG_ARRAY, "rcs", ("plant", "recorder"), "rcs rate",
           "RCS thruster on/off states", THRUSTERS),
-    Topic("ready", NAMESPACE + "/sync/ready", MSG_STRING, "every node", ("plant",), "every 0.2 s until the flight starts",
+    Topic("ready", NAMESPACE + "/sync/ready", MSG_STRING, "every node", ("plant", "recorder"),
+          "every 0.2 s until the flight starts",
           "readiness: `data` = the node's role (`gnc` for a GNC); sent once all the node's publishers and subscriptions "
-          "are matched, so that no first message is lost to late discovery", gnc_facing=True),
+          "are matched, so that no first message is lost to late discovery; QoS reliable, volatile, keep-last 10; "
+          "recorded in run.mcap (at log time 0, before the flight)", gnc_facing=True),
+    Topic("end", NAMESPACE + "/sync/end", MSG_STRING, "plant", ("gnc", "recorder"), "once, when the flight is over",
+          "end of run: `data` = why the flight is over (" + ", ".join(f"`{k}`: {v}" for k, v in END_REASONS.items())
+          + "); QoS reliable, transient local, keep-last 1 (a late subscriber still receives it); "
+          f"a GNC exits by itself (code 0) within {END_GRACE_S:g} s of it", gnc_facing=True),
 )
-DATA_TOPICS = tuple(t for t in TOPICS if t.key != "ready")
+SYNC_TOPICS = tuple(t for t in TOPICS if t.key in ("ready", "end"))
+"""The handshake topics: not stamped with simulated time, own QoS (QOS_READY, QOS_END)."""
+DATA_TOPICS = tuple(t for t in TOPICS if t not in SYNC_TOPICS)
+SYNC_QOS = {"ready": QOS_READY, "end": QOS_END}
 
 TOPIC = {t.key: t for t in TOPICS}
 

@@ -19,11 +19,19 @@ the LTV SIL graph.  It is generated from `ltv_msgs_py/contract.py`
 
 ## How a GNC plugs in
 
-1. Join the run's DDS domain: the orchestrator prints the `ROS_DOMAIN_ID`, and
-   passes it (with `ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST` and
-   `FASTRTPS_DEFAULT_PROFILES_FILE`) in the environment of a program started
-   with `ltv run SCENARIO --gnc-cmd "COMMAND"`.  The resolved scenario file
-   and the run folder are in `LTV_SCENARIO` and `LTV_RUN_DIR`.
+1. Join the run's DDS domain.  With `ltv run SCENARIO --gnc-cmd "COMMAND"`
+   the orchestrator starts COMMAND with the run's environment:
+   `ROS_DOMAIN_ID`, `ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`,
+   `FASTRTPS_DEFAULT_PROFILES_FILE` (the project's loopback Fast DDS
+   profile), `RMW_IMPLEMENTATION=rmw_fastrtps_cpp`, and `LTV_SCENARIO` (the
+   resolved scenario file) and `LTV_RUN_DIR` (the run folder).  With
+   `ltv run SCENARIO --gnc external` (with or without `--quiet`) it prints
+   the domain and the same variables as one ready-to-paste line
+   (`export ROS_DOMAIN_ID=... ...`) on stderr, writes them to
+   `RUN_DIR/gnc_env.sh`, and waits up to `--gnc-wait` seconds (60 by default)
+   for a GNC: start yours in a shell after `source RUN_DIR/gnc_env.sh`.  When
+   none appears, the run ends `aborted` with the error "no GNC appeared ..."
+   naming what is missing (no traceback).
 2. Subscribe to `{imu}` (sensor_msgs/Imu) and `{pose}`
    (geometry_msgs/PoseStamped).  These are the only inputs of a GNC: attitude,
    body rates, specific force and position, with the sensors' noise.
@@ -31,25 +39,49 @@ the LTV SIL graph.  It is generated from `ltv_msgs_py/contract.py`
    by default), publish one `{command}` (std_msgs/Float64MultiArray, layout
    below) whose `stamp_s` repeats the stamp of the sensor messages it
    answers.  Optionally publish `{status}`.
-4. Use the QoS below on every topic (reliable, keep-all, volatile).
+4. Use the QoS below on every topic (reliable, keep-all, volatile), except
+   the two handshake topics `{ready}` (reliable, volatile, keep-last 10) and
+   `{end}` (reliable, transient local, keep-last 1).
 5. Announce readiness: once your command publisher is matched with its
    subscribers (`get_subscription_count() >= {n_cmd}`: plant, RCS driver,
-   recorder) **and** each of your subscriptions is matched with its publisher
+   recorder), your `{ready}` publisher with its {n_ready} subscribers (plant,
+   recorder) **and** each of your subscriptions with its publisher
    (`get_publisher_count() >= 1`), publish a std_msgs/String with
    `data: "gnc"` on `{ready}` every {ready_period:g} s until the first
    sensor message arrives.  The plant starts the flight only when every node
    has announced itself, so no first message is lost to late discovery.  (A
    GNC that does not announce itself is accepted {grace:g} s after its command
    publisher and sensor subscriptions appear in the ROS graph; the first
-   messages may then be lost.)
+   messages may then be lost.)  The announcements are recorded in `run.mcap`,
+   the plant counts what it received per role (`ready_received` in
+   `node-plant.json`) and `summary.json` says how the GNC joined
+   (`handshake.gnc`: `announced`, `grace` or `builtin`).
+6. Subscribe to `{end}` (std_msgs/String): the plant publishes it once when
+   the flight is over, `data` = why (`touchdown`, `timeout`, `failsafe`,
+   `aborted`, `interrupted`).  Exit by itself, with code 0, within
+   {end_grace:g} s of it.  A GNC started by `--gnc-cmd` that is still running
+   {end_grace:g} s after the end gets SIGINT (`gnc_exit` in `summary.json`
+   says which happened).
 
 In **lockstep** mode (the default) the plant advances only when the command
 of the tick has arrived, so a GNC may take as long as it needs per tick; if no
 valid command arrives within the watchdog time (`--gnc-timeout`, default 5 s
 of wall time) the plant applies its failsafe (engine cut, gimbals centred, RCS
-off) and the run ends with status `gnc_timeout`.  In **real time** mode
-(`--mode realtime`) every node runs on wall-clock timers and the plant uses
-the latest command; the watchdog counts simulated time.
+off) and the run ends with status `gnc_timeout`.
+
+In **real time** mode (`--mode realtime`) the plant steps one tick per period
+of its wall-clock timer (1 / plant_hz) with the latest valid inputs it has,
+whatever their stamp, and never waits; the watchdog counts simulated time.
+Each stamp is still published once: the plant publishes each tick's truth
+once, the sensors node answers each truth message of a sensor tick with one
+Imu and one PoseStamped (never a repeated or an invented stamp), and the
+built-in GNC answers each complete sensor tick once.  What real time costs is
+counted, not hidden: `realtime` in `summary.json` (also printed at the end of
+the run) gives the plant ticks, the plant timer periods that ran late
+(> 1.5 periods), the sensor ticks skipped (a truth stamp that never reached
+the sensors node) and repeated (0 by construction), and the GNC ticks on
+which the plant stepped without the command of that tick (it used an older
+one) -- a slow GNC shows there.
 
 A command that violates the contract (wrong layout label, wrong length, a
 stamp that is not on a plant tick, NaN, infinity, or a value outside its
@@ -60,9 +92,11 @@ still answers its tick.
 ## Ticks, rates and pairing
 
 - The plant's period is the base tick (`rates.plant_hz`, 50 Hz by default);
-  tick k is at t_k = k / plant_hz exactly, and every stamp is on a tick
-  (compare ticks as `round(stamp * plant_hz)`; stamps are exact to the
-  nanosecond).
+  tick k is at t_k = k / plant_hz exactly, and every stamp is on a tick:
+  the tick of a stamp is k = `round(stamp * plant_hz)`, and a message whose
+  stamp is more than {tol} s (1 microsecond) away from t_k is rejected.  Our
+  stamps are exact to the nanosecond (header stamps as sec + nanosec,
+  `stamp_s` as the double nearest to t_k); copy the sensor stamp you answer.
 - A node with rate r runs on the ticks that are multiples of plant_hz / r,
   counted from t = 0.  The GNC's ticks are therefore k = 0, n, 2n, ... with
   n = plant_hz / gnc_hz (the scenario guarantees whole numbers, and that the
@@ -88,10 +122,11 @@ still answers its tick.
   `LTV_SCENARIO` (YAML, every key present; `ltv/scenario.py` documents each
   key with its unit and range).  A GNC may read it, as a real flight software
   would be configured with its mission, or carry its own copy.
-- At the end the orchestrator sends SIGINT to the GNC's process group: exit
-  cleanly (code 0).  Start your program with `exec` in `--gnc-cmd` (for example
-  `--gnc-cmd "exec python my_gnc.py"`) so that the signal reaches it rather
-  than an intermediate shell.  A GNC that dies during the flight ends the run
+- At the end the plant publishes `{end}` (step 6 above); a `--gnc-cmd`
+  process still running {end_grace:g} s later gets SIGINT to its process
+  group: exit cleanly (code 0) on either.  Start your program with `exec` in
+  `--gnc-cmd` (for example `--gnc-cmd "exec python my_gnc.py"`) so that the
+  signal reaches it rather than an intermediate shell.  A GNC that dies during the flight ends the run
   as `aborted`, naming it.  A GNC may write files into `LTV_RUN_DIR`.
 
 ## Frames and conventions
@@ -123,8 +158,36 @@ still answers its tick.
   near +-1; larger values (up to the accepted +-10) only drive it harder.
 - `/ltv/gnc/status` is optional and informative (plots, replay); it is
   recorded but never validated or used by the plant.
-- The gimbal commands must also stay within the scenario's
-  `actuators.gimbal_max_deg` (10 deg by default).
+- Gimbal rule: a command with |`gimbal_n_cmd`| or |`gimbal_m_cmd`| above
+  the scenario's `actuators.gimbal_max_deg` (10 deg = 0.1745 rad by default;
+  0.5 rad at most) is rejected and counted, never clipped -- clip it yourself.
+
+## Plugging in C/C++ flight software
+
+The ROS 2 wheels of the venv (`make venv`) ship the rcl C API: headers in
+`.venv/include/<pkg>/<pkg>/`, libraries in `.venv/lib/` (rcl, rcutils, rmw,
+the C type support of std_msgs, sensor_msgs, geometry_msgs,
+builtin_interfaces), and their bundled third-party libraries in
+`.venv/lib/python3.X/site-packages/ros_*.libs/`.  `cmake/LtvRos2.cmake`
+finds all of it for any CMake project:
+
+```cmake
+list(APPEND CMAKE_MODULE_PATH "<LTV SIL repository>/cmake")
+include(LtvRos2)        # -DLTV_VENV=/path/to/.venv, default the repository's .venv
+add_executable(my_gnc main.c)
+target_link_libraries(my_gnc PRIVATE ltv::rcl)
+ltv_ros2_link_messages(my_gnc std_msgs sensor_msgs geometry_msgs builtin_interfaces)
+```
+
+It sets `LTV_ROS2_PREFIX`, `LTV_ROS2_INCLUDE_DIRS` and
+`LTV_ROS2_LIBRARY_DIRS`, puts the library folders on the link path and in
+the executable's RPATH, and links the venv interpreter's libpython: some
+`*__rosidl_generator_py` libraries that librcl.so loads need CPython's
+symbols, and linking (rather than `LD_PRELOAD`) lets the program run as it is
+from any shell; no interpreter is started.  Other build systems get the same
+flags from `ltv ros-flags` (`--prefix`, `--cflags`, `--libs`).
+`examples/c_gnc/` is a complete GNC in C11 on the rcl C API that lands every
+scenario: `ltv run scenarios/case1.yaml --gnc-cmd "exec build/c_gnc/c_gnc"`.
 
 ## Rates (defaults; each scenario's `rates` section may change them)
 
@@ -143,13 +206,16 @@ def render() -> str:
     out = [HEADER.format(imu=t["imu"].name, pose=t["pose"].name, command=t["command"].name,
                          status=t["status"].name, n_cmd=len(t["command"].subscribers), ready=t["ready"].name,
                          ready_period=contract.READY_PERIOD_S, grace=contract.EXTERNAL_GRACE_S,
+                         n_ready=len(t["ready"].subscribers), end=t["end"].name, end_grace=contract.END_GRACE_S,
+                         tol=f"{contract.STAMP_TOLERANCE_S:g}",
                          local=contract.FRAME_LOCAL, body=contract.FRAME_BODY)]
     for node, hz in contract.DEFAULT_RATES_HZ.items():
         out.append(f"| {node} | {hz:g} |\n")
     out.append("\n## Nodes\n\n| node | role |\n|---|---|\n")
     for node, doc in contract.NODES.items():
         out.append(f"| {node} | {doc} |\n")
-    out.append("\n## Topics\n\nQoS of every topic: " + qos_line() + ".  (`/clock` is read by the nodes' time "
+    out.append("\n## Topics\n\nQoS of every topic: " + qos_line() + ", except the handshake topics "
+               f"`{t['ready'].name}` and `{t['end'].name}` (below).  (`/clock` is read by the nodes' time "
                "sources with the standard best-effort clock QoS, which is compatible.)\n\n")
     out.append("| topic | type | from | to | rate | frame | for a GNC |\n|---|---|---|---|---|---|---|\n")
     for topic in TOPICS:

@@ -58,9 +58,9 @@ def tick_of(t: float, period_s: float) -> int:
 
 
 def checked_tick(t: float, period_s: float, what: str) -> int:
-    """The tick of stamp ``t``; MalformedMessage when ``t`` is not on a tick (to 1 microsecond)."""
+    """The tick of stamp ``t``; MalformedMessage when ``t`` is more than contract.STAMP_TOLERANCE_S off its tick."""
     k = tick_of(t, period_s)
-    if abs(t - k * period_s) > 1e-6 or k < 0:
+    if abs(t - k * period_s) > contract.STAMP_TOLERANCE_S or k < 0:
         raise MalformedMessage(f"{what}: stamp {t!r} s is not on a plant tick (period {period_s:g} s)")
     return k
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import sys
 
-from ltv_nodes.runtime import LOCKSTEP, LtvNode, TimingStats, main_for
+from ltv_nodes.runtime import LOCKSTEP, LtvNode, main_for
 from ltv_gnc.navigation import NavEstimate
 from ltv_msgs_py.contract import COMMAND, STAMP_INDEX, STATUS, TRUTH, MalformedMessage
 from ltv_msgs_py.ros import array_message, checked_tick, read_array, read_imu, read_pose
@@ -49,14 +49,14 @@ class GncNode(LtvNode):
         except MalformedMessage as exc:
             self.reject(key, exc)
             return
-        if self.mode == LOCKSTEP and k % self.n_gnc != 0:
+        if k % self.n_gnc != 0:
             return
         box = self.inbox[key]
-        if self.mode != LOCKSTEP:
-            box.clear()
         box[k] = (t, value)
-        if self.mode == LOCKSTEP:
-            self.try_step(k)
+        if self.mode != LOCKSTEP:  # real time: a tick older than the newest one is never answered
+            for old in [kk for kk in box if kk < k]:
+                del box[old]
+        self.try_step(k)  # each complete tick is answered once, in lockstep and in real time
 
     def ready(self, k: int) -> bool:
         return k in self.inbox["imu"] and k in self.inbox["pose"] and (not self.truth_fed or k in self.inbox["truth"])
@@ -79,18 +79,6 @@ class GncNode(LtvNode):
 
     def run(self, executor, stop) -> None:
         self.become_ready()
-        if self.mode != LOCKSTEP:
-            self.timing = TimingStats(self.gnc.period_s)
-
-            def on_timer():
-                self.timing.tick()
-                if self.inbox["imu"] and self.inbox["pose"] and (not self.truth_fed or self.inbox["truth"]):
-                    t, (q, w, f) = next(iter(self.inbox["imu"].values()))
-                    _, pos = next(iter(self.inbox["pose"].values()))
-                    truth = next(iter(self.inbox["truth"].values()))[1] if self.truth_fed else None
-                    self.step(t, SensorReadings(pos, q, w, f), truth)
-
-            self.wall_timer(self.gnc.period_s, on_timer)
         while not stop["flag"]:
             executor.spin_once(timeout_sec=0.1)
 

@@ -61,8 +61,16 @@ class PlantNode(LtvNode):
         for key in INPUT_LAYOUTS:
             self.subscription(key, lambda msg, key=key: self.on_input(key, msg))
         self.ready_nodes: set[str] = set()
-        self.create_subscription(topic_class("ready"), contract.TOPIC["ready"].name,
-                                 lambda msg: self.ready_nodes.add(msg.data), qos_profile(contract.QOS_READY))
+        self.ready_received: dict[str, int] = {}  # announcements received, per role
+        self.handshake: dict[str, str] = {}  # role -> 'announced' / 'grace' (an external GNC that did not announce)
+        self.create_subscription(topic_class("ready"), contract.TOPIC["ready"].name, self.on_ready,
+                                 qos_profile(contract.QOS_READY))
+        # the end-of-run message (transient local: a GNC that subscribes late still gets it)
+        self.end_pub = self.create_publisher(topic_class("end"), contract.TOPIC["end"].name,
+                                             qos_profile(contract.QOS_END))
+        self.end_reason: str | None = None
+        self.rt_counts = {"gnc_ticks_without_command": 0, "commands_late": 0}
+        self.rt_command_k = -1  # real time: tick of the latest valid command
         self.n_sens, self.n_gnc, self.n_rcs = self.ticks("sensors_hz"), self.ticks("gnc_hz"), self.ticks("rcs_hz")
         self.ps = self.plant.initial_state()
         self.controls = Controls(self.ps.x[IDX["throttle"]], 0.0, 0.0, 0.0)
@@ -79,6 +87,10 @@ class PlantNode(LtvNode):
         self.publish_s = 0.0  # building and publishing the tick's messages
 
     # -- inputs --------------------------------------------------------------
+    def on_ready(self, msg) -> None:
+        self.ready_nodes.add(msg.data)
+        self.ready_received[msg.data] = self.ready_received.get(msg.data, 0) + 1
+
     def on_input(self, key: str, msg) -> None:
         try:
             values = read_array(INPUT_LAYOUTS[key], msg, self.ranges.get(key))
@@ -95,9 +107,14 @@ class PlantNode(LtvNode):
         if self.mode == LOCKSTEP:
             self.inbox[key][k] = values
         else:
-            self.latest[key] = values
             if key == "command":
+                if k < self.k:  # real time: the plant has already stepped past the tick it answers
+                    self.rt_counts["commands_late"] += 1
+                if k < self.rt_command_k:
+                    return  # an older command than the one applied: never goes back in time
+                self.rt_command_k = k
                 self.last_command_t = self.k * self.base_period
+            self.latest[key] = values
 
     # -- outputs -------------------------------------------------------------
     def publish_tick(self) -> None:
@@ -155,7 +172,15 @@ class PlantNode(LtvNode):
         An external GNC should announce itself on /ltv/sync/ready too; one that does not is
         accepted EXTERNAL_GRACE_S after its command publisher and its sensor subscriptions
         have appeared (docs/interface.md)."""
-        self.become_ready(self.startup_timeout_s)
+        try:
+            self.become_ready(self.startup_timeout_s)
+        except TimeoutError as exc:
+            cmd = contract.TOPIC["command"].name
+            if self.gnc_kind != "builtin" and f"{cmd} has 0/" in str(exc):
+                raise TimeoutError(f"no GNC appeared within {self.startup_timeout_s:g} s: {cmd} has no publisher "
+                                   "(start the GNC with the environment of RUN_DIR/gnc_env.sh; "
+                                   "see docs/interface.md)") from None
+            raise
         need = {"recorder", "sensors", "rcs"} | ({"gnc"} if self.gnc_kind == "builtin" else set())
         need |= {r for r in str(self.get_parameter("observers").value).split(",") if r}
         deadline = time.monotonic() + self.startup_timeout_s
@@ -164,6 +189,7 @@ class PlantNode(LtvNode):
         while True:
             if need <= self.ready_nodes:
                 if self.gnc_kind == "builtin" or "gnc" in self.ready_nodes:
+                    self.handshake = {r: "announced" for r in sorted(self.ready_nodes)}
                     return
                 seen = (self.count_publishers(contract.TOPIC["command"].name) >= 1
                         and max(self.count_subscribers(contract.TOPIC[k].name) for k in ("imu", "pose")) >= 2)
@@ -172,6 +198,8 @@ class PlantNode(LtvNode):
                     if time.monotonic() - external_seen >= EXTERNAL_GRACE_S:
                         self.get_logger().warning("plant: the external GNC did not announce itself on "
                                                   f"{contract.TOPIC['ready'].name}; starting after the grace time")
+                        self.handshake = {r: "announced" for r in sorted(self.ready_nodes)}
+                        self.handshake["gnc"] = "grace"
                         return
             self.check_stop()
             if time.monotonic() > report:
@@ -179,6 +207,10 @@ class PlantNode(LtvNode):
                 self.get_logger().info(f"plant: ready so far: {sorted(self.ready_nodes)}")
             if time.monotonic() > deadline:
                 missing = sorted(need - self.ready_nodes) + (["gnc"] if "gnc" not in self.ready_nodes else [])
+                if missing == ["gnc"] and self.gnc_kind != "builtin":
+                    raise TimeoutError(f"no GNC appeared within {self.startup_timeout_s:g} s: no readiness "
+                                       f"announcement on {contract.TOPIC['ready'].name} and no publisher on "
+                                       f"{contract.TOPIC['command'].name} (see docs/interface.md)")
                 raise TimeoutError(f"plant: no readiness from {', '.join(sorted(set(missing)))} after "
                                    f"{self.startup_timeout_s:g} s (is a GNC publishing on "
                                    f"{contract.TOPIC['command'].name}? see docs/interface.md)")
@@ -194,9 +226,28 @@ class PlantNode(LtvNode):
         else:
             self.run_realtime(executor, stop)
         self.wall_end = time.perf_counter()
-        self.flush(self.pub.values())
         self.interrupted = bool(stop["flag"])
         self.done = not self.interrupted and self.abort_reason is None
+        self.publish_end()
+        self.flush([*self.pub.values(), self.end_pub])
+
+    def publish_end(self) -> None:
+        """The end-of-run message (docs/interface.md): why the flight is over."""
+        if self.interrupted:
+            reason = "interrupted"
+        elif self.abort_reason is not None:
+            reason = "aborted"
+        elif self.out.landed:
+            reason = "touchdown"
+        elif self.failsafe_at is not None and self.ps.on_pad:
+            reason = "failsafe"
+        else:
+            reason = "timeout"
+        msg = topic_class("end")()
+        msg.data = reason
+        self.end_pub.publish(msg)
+        self.end_reason = reason
+        self.get_logger().info(f"plant: end of run ({reason}) on {contract.TOPIC['end'].name}")
 
     def run_lockstep(self, executor, stop) -> None:
         self.wait_for_late_readers()
@@ -243,6 +294,8 @@ class PlantNode(LtvNode):
             self.timing.tick()
             if self.failsafe_at is None and self.k * self.base_period - self.last_command_t > self.gnc_timeout_s:
                 self.trigger_failsafe()
+            if self.failsafe_at is None and self.k % self.n_gnc == 0 and self.rt_command_k != self.k:
+                self.rt_counts["gnc_ticks_without_command"] += 1  # stepping with an older command
             self.apply_inputs({})
             if not self.step_plant():
                 finished["flag"] = True
@@ -278,7 +331,13 @@ class PlantNode(LtvNode):
             "publish_s": self.publish_s,
             "interrupted": self.interrupted,
             "wall_time_s": (self.wall_end or time.perf_counter()) - self.wall0 if self.wall0 else 0.0,
+            "ready_received": dict(self.ready_received),
+            "handshake": dict(self.handshake),
+            "end_reason": self.end_reason,
         })
+        out.pop("ready_announcements", None)  # the plant announces nothing; it receives (ready_received)
+        if self.mode != LOCKSTEP:
+            out["realtime"] = dict(self.rt_counts, plant_ticks=self.k)
         return out
 
 

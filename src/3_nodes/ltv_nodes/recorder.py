@@ -20,7 +20,7 @@ from ltv_nodes.mcap_log import McapRecorder, qos_profiles_yaml
 from ltv_nodes.runtime import LtvNode, main_for
 from ltv_msgs_py import contract
 from ltv_msgs_py.cdr import array_data
-from ltv_msgs_py.ros import message_class
+from ltv_msgs_py.ros import message_class, qos_profile
 
 
 _STAMP = struct.Struct("<iI")
@@ -69,6 +69,15 @@ class RecorderNode(LtvNode):
             optional = topic.key == "status" and self.gnc_kind != "builtin"  # an external GNC may not send it
             self.subscription(topic.key, lambda raw, t=topic, c=cls: self.on_raw(t, c, raw),
                               expect=0 if optional else 1, raw=True)
+        # the handshake (readiness announcements, end of run), each with its own QoS; its publishers
+        # come and go, so nothing waits for them
+        self.last_log_ns = 0
+        for topic in contract.SYNC_TOPICS:
+            sq = contract.SYNC_QOS[topic.key]
+            self.writer.add_channel(topic.name, topic.type, qos_profiles_yaml(sq.reliability, sq.durability,
+                                                                              sq.history, sq.depth))
+            self.create_subscription(message_class(topic.type), topic.name,
+                                     lambda raw, t=topic: self.on_sync(t, raw), qos_profile(sq), raw=True)
 
     def on_raw(self, topic, cls, raw: bytes) -> None:
         now = time.time_ns()
@@ -77,6 +86,14 @@ class RecorderNode(LtvNode):
         except Exception:  # noqa: BLE001 - an undecodable message is still recorded, at receive time
             log_ns = now
         self.writer.write(topic.name, raw, log_ns, now)
+        self.counts[topic.name] = self.counts.get(topic.name, 0) + 1
+        self.last_rx = time.monotonic()
+        self.last_log_ns = max(self.last_log_ns, log_ns)
+
+    def on_sync(self, topic, raw: bytes) -> None:
+        """A handshake message carries no simulated time: it is logged at the latest simulated time
+        recorded so far (0 for the readiness announcements, which come before the flight)."""
+        self.writer.write(topic.name, raw, self.last_log_ns, time.time_ns())
         self.counts[topic.name] = self.counts.get(topic.name, 0) + 1
         self.last_rx = time.monotonic()
 

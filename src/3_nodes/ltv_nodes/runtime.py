@@ -30,6 +30,8 @@ from ltv_msgs_py.contract import MalformedMessage
 from ltv_msgs_py.ros import qos_profile, topic_class
 
 LOCKSTEP, REALTIME = "lockstep", "realtime"
+EXIT_STARTUP = 4
+"""Exit code of a node whose graph did not come up in time (its result file has ``startup_error``)."""
 
 
 class TimingStats:
@@ -93,7 +95,8 @@ class LtvNode(Node):
         self._subs: list = []  # (key, subscription, expected matched publishers)
         self._ready_pub = None
         self._ready_timer = None
-        self.announcements = 0
+        self.announcements = 0  # readiness messages this node sent
+        self.startup_error: str | None = None  # why the graph did not come up (TimeoutError), if it did not
         self.rejected: dict[str, int] = {}
         self.timing: TimingStats | None = None
         self.done = False
@@ -122,9 +125,18 @@ class LtvNode(Node):
         first message can be lost to a reader that had not yet discovered its writer."""
         deadline = time.monotonic() + timeout_s
         next_report = time.monotonic() + 5.0
+        ready_cls = topic_class("ready")
+        if self.role != "plant" and self._ready_pub is None:
+            # created before the wait, and matched with all its readers (plant, recorder) like any other
+            # publisher, so that the recorder records the announcements too
+            self._ready_pub = self.create_publisher(ready_cls, contract.TOPIC["ready"].name,
+                                                    qos_profile(contract.QOS_READY))
+        pubs = dict(self._pubs)
+        if self._ready_pub is not None:
+            pubs["ready"] = (self._ready_pub, len(contract.TOPIC["ready"].subscribers))
         while True:
             missing = [f"{contract.TOPIC[k].name} has {p.get_subscription_count()}/{n} subscribers"
-                       for k, (p, n) in self._pubs.items() if p.get_subscription_count() < n]
+                       for k, (p, n) in pubs.items() if p.get_subscription_count() < n]
             missing += [f"{contract.TOPIC[k].name} has {s.get_publisher_count()}/{n} publishers"
                         for k, s, n in self._subs if s.get_publisher_count() < n]
             if not missing:
@@ -139,9 +151,6 @@ class LtvNode(Node):
         self.get_logger().info("connected")
         if self.role == "plant":
             return
-        ready_cls = topic_class("ready")
-        self._ready_pub = self.create_publisher(ready_cls, contract.TOPIC["ready"].name,
-                                                qos_profile(contract.QOS_READY))
         msg = ready_cls()
         msg.data = self.role
 
@@ -223,7 +232,7 @@ class LtvNode(Node):
 
     def result(self) -> dict:
         out = {"node": self.role, "rejected": dict(self.rejected), "busy_s": self.busy_s, "callbacks": self.callbacks,
-               "ready_announcements": self.announcements}
+               "ready_announcements": self.announcements, "startup_error": self.startup_error}
         if self.timing is not None:
             out["timing"] = self.timing.report()
         return out
@@ -276,6 +285,13 @@ def main_for(node_cls, argv=None) -> int:
             code = 3
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except TimeoutError as exc:  # the graph never came up: one clear line, no traceback (see EXIT_STARTUP)
+        code = EXIT_STARTUP
+        if node is not None:
+            node.startup_error = str(exc)
+            node.get_logger().error(str(exc))
+        else:
+            print(exc, flush=True)
     except SystemExit as exc:
         code = exc.code if isinstance(exc.code, int) else 2
         if not isinstance(exc.code, int):

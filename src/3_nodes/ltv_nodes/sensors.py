@@ -1,7 +1,7 @@
 """ROS 2 node of the sensors and the wind: adapters around SensorBlock and WindBlock.
 
-On each truth message of a tick where the sensors are due (lockstep), or on
-its wall timer with the latest truth (real time), it steps the wind block
+On each truth message of a tick where the sensors are due (in lockstep and in
+real time alike: each stamp is answered once, docs/interface.md), it steps the wind block
 (altitude and air-relative speed from the truth, the wind it applied last) and
 the sensor block, and publishes the wind (for the plant), the IMU and the
 position/attitude measurement (for the GNC).  Random draws come from the
@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 import sys
 
-from ltv_nodes.runtime import LOCKSTEP, LtvNode, TimingStats, main_for
+from ltv_nodes.runtime import LtvNode, main_for
 from ltv_msgs_py import contract
 from ltv_msgs_py.contract import TRUTH, WIND, MalformedMessage
 from ltv_msgs_py.ros import array_message, imu_message, pose_message, read_array, tick_of
@@ -40,7 +40,8 @@ class SensorsNode(LtvNode):
         for key in ("imu", "pose"):
             self.pub[key] = self.publisher(key, expect=len(contract.TOPIC[key].subscribers) - 1 + gnc_reads)
         self.subscription("truth", self.on_truth)
-        self.latest = None
+        self.last_k: int | None = None
+        self.published = self.skipped = self.repeated = 0  # sensor ticks
 
     def on_truth(self, msg) -> None:
         try:
@@ -48,12 +49,19 @@ class SensorsNode(LtvNode):
         except MalformedMessage as exc:
             self.reject("truth", exc)
             return
-        if self.mode == LOCKSTEP:
-            k = tick_of(values[STAMP], self.base_period)
-            if k % self.n_sens == 0:
-                self.sample(values)
-        else:
-            self.latest = values
+        # Lockstep and real time alike: each truth message of a sensor tick is answered once, with
+        # its own stamp (in real time the plant's wall timer paces the truth, docs/interface.md).
+        k = tick_of(values[STAMP], self.base_period)
+        if self.last_k is not None and k <= self.last_k:
+            self.repeated += 1  # a stamp seen before is never published again
+            return
+        if self.last_k is not None:
+            # sensor ticks strictly between the previous truth and this one never reached us
+            self.skipped += (k - 1) // self.n_sens - self.last_k // self.n_sens
+        self.last_k = k
+        if k % self.n_sens == 0:
+            self.sample(values)
+            self.published += 1
 
     def sample(self, values) -> None:
         t = values[STAMP]
@@ -72,17 +80,13 @@ class SensorsNode(LtvNode):
 
     def run(self, executor, stop) -> None:
         self.become_ready()
-        if self.mode != LOCKSTEP:
-            self.timing = TimingStats(self.sensors.period_s)
-
-            def on_timer():
-                self.timing.tick()
-                if self.latest is not None:
-                    self.sample(self.latest)
-
-            self.wall_timer(self.sensors.period_s, on_timer)
         while not stop["flag"]:
             executor.spin_once(timeout_sec=0.1)
+
+    def result(self) -> dict:
+        out = super().result()
+        out["sensor_ticks"] = {"published": self.published, "skipped": self.skipped, "repeated": self.repeated}
+        return out
 
     def shutdown(self) -> None:
         self.flush(self.pub.values())

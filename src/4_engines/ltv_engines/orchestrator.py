@@ -98,6 +98,19 @@ def ros_environment(domain: int) -> dict:
     return env
 
 
+GNC_ENV_FILE = "gnc_env.sh"
+GNC_ENV_KEYS = ("ROS_DOMAIN_ID", "ROS_AUTOMATIC_DISCOVERY_RANGE", "FASTRTPS_DEFAULT_PROFILES_FILE",
+                "RMW_IMPLEMENTATION", "LTV_SCENARIO", "LTV_RUN_DIR")
+
+
+def write_gnc_env(run_dir: Path, env: dict) -> str:
+    """RUN_DIR/gnc_env.sh: the environment a GNC needs to join this run; returns it as one line."""
+    line = "export " + " ".join(f"{k}={shlex.quote(str(env[k]))}" for k in GNC_ENV_KEYS)
+    (run_dir / GNC_ENV_FILE).write_text("# source this file in the shell of a GNC started by hand "
+                                        "(docs/interface.md)\n" + line + "\n")
+    return line
+
+
 def dump_scenario(cfg: dict, path: Path) -> None:
     """Write the resolved scenario (every key) so that each node loads exactly the same configuration."""
     data = {k: v for k, v in cfg.items() if k not in ("source",)}
@@ -120,6 +133,7 @@ class GraphResult:
     exit_codes: dict = field(default_factory=dict)
     failed_node: str | None = None
     failure: str | None = None
+    gnc_exit: str | None = None  # --gnc-cmd: 'end_of_run' (exited by itself) or 'signalled'
     interrupted: bool = False
     wall_time_s: float = 0.0
 
@@ -201,6 +215,7 @@ def run_graph(cfg: dict, run_dir: Path, seed: int, mode: str = "lockstep", gnc: 
         plant_params["observers"] = ",".join(extras)
     plant_params.update(extra_params or {})
     result = GraphResult(run_dir, lease.domain)
+    env_line = write_gnc_env(run_dir, env)
     procs: dict[str, subprocess.Popen] = {}
     handles = []
 
@@ -230,9 +245,10 @@ def run_graph(cfg: dict, run_dir: Path, seed: int, mode: str = "lockstep", gnc: 
             start("gnc_external", gnc_cmd, shell=True)
         start("plant", node_argv("plant", plant_params))
         (run_dir / "pids.json").write_text(json.dumps({n: p.pid for n, p in procs.items()}, indent=1))
-        if gnc == "external" and not gnc_cmd and progress is not None:
-            progress(None, f"waiting up to {gnc_wait_s:g} s for an external GNC on {contract.TOPIC['command'].name} "
-                           f"(ROS_DOMAIN_ID={lease.domain}, see docs/interface.md)")
+        if gnc == "external" and not gnc_cmd:  # always, even with --quiet: the user needs it to start a GNC
+            print(f"waiting up to {gnc_wait_s:g} s for an external GNC on {contract.TOPIC['command'].name} "
+                  f"(ROS_DOMAIN_ID={lease.domain}, see docs/interface.md); in the GNC's shell:\n"
+                  f"{env_line}\n(or: source {run_dir / GNC_ENV_FILE})", file=sys.stderr, flush=True)
         monitor = Monitor(lease.domain, env) if progress is not None else None
         try:
             _watch(procs, result, progress, monitor, t0, optional=frozenset(extras))
@@ -281,11 +297,16 @@ def _watch(procs: dict, result: GraphResult, progress, monitor, t0: float, optio
             result.exit_codes["plant"] = code
             if code != 0:
                 result.failed_node, result.failure = "plant", f"plant exited with code {code}"
+                why = _startup_error(result.run_dir, "plant")
+                if why:
+                    result.failure = why
             return
         for name, p in procs.items():
             if name == "plant" or name in optional:
                 continue
             c = p.poll()
+            if c == 0 and name == "gnc_external" and _plant_ended(plant, result.run_dir):
+                continue  # it obeyed the end-of-run message before we saw the plant exit
             if c is not None:
                 result.exit_codes[name] = c
                 result.failed_node = name
@@ -305,6 +326,26 @@ def _watch(procs: dict, result: GraphResult, progress, monitor, t0: float, optio
             time.sleep(0.05)
 
 
+def _plant_ended(plant: subprocess.Popen, run_dir: Path, timeout_s: float = 5.0) -> bool:
+    """True when the plant finishes within ``timeout_s`` having published the end of the run."""
+    try:
+        plant.wait(timeout=timeout_s)
+    except subprocess.TimeoutExpired:
+        return False
+    try:
+        return json.loads((run_dir / "node-plant.json").read_text()).get("end_reason") is not None
+    except (OSError, ValueError):
+        return False
+
+
+def _startup_error(run_dir: Path, name: str) -> str | None:
+    """A node's startup_error (the graph did not come up), from its result file."""
+    try:
+        return json.loads((run_dir / f"node-{name}.json").read_text()).get("startup_error")
+    except (OSError, ValueError):
+        return None
+
+
 def _signal(p: subprocess.Popen, sig) -> None:
     try:
         os.killpg(p.pid, sig)
@@ -316,6 +357,23 @@ def _stop_all(procs: dict, result: GraphResult, last=()) -> None:
     """Stop in order: the plant, then the producers (they flush), then the recorder (drains, closes,
     writes its counts), then the observers in ``last`` (they drain up to the recorder's counts)."""
     groups = [["plant"], ["gnc_external", "gnc", "sensors", "rcs"], ["recorder"], list(last)]
+    ext = procs.get("gnc_external")
+    if ext is not None:
+        # the end-of-run message asks the GNC to exit by itself within END_GRACE_S (docs/interface.md)
+        plant = procs["plant"]
+        if plant.poll() is None:
+            _signal(plant, signal.SIGINT)
+            try:
+                plant.wait(timeout=10.0)
+            except subprocess.TimeoutExpired:
+                pass
+        if ext.poll() is None and plant.poll() is not None:
+            try:
+                ext.wait(timeout=contract.END_GRACE_S)
+            except subprocess.TimeoutExpired:
+                pass
+        result.gnc_exit = ("died" if result.failed_node == "gnc_external" else
+                           "signalled" if ext.poll() is None else "end_of_run")
     for group in groups:
         live = [procs[n] for n in group if n in procs and procs[n].poll() is None]
         for p in live:

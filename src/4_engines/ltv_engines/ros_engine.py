@@ -56,6 +56,23 @@ def summarise_graph(cfg: dict, seed: int, graph: GraphResult, mode: str, gnc: st
     timing = {n: d["timing"] for n, d in graph.nodes.items() if d and "timing" in d}
     if timing:
         summary["timing"] = timing
+    if plant is not None:
+        summary["handshake"] = dict(plant.get("handshake") or {})
+        if gnc == "builtin" and "gnc" in summary["handshake"]:
+            summary["handshake"]["gnc"] = "builtin"
+        summary["ready_received"] = plant.get("ready_received")
+        summary["end_reason"] = plant.get("end_reason")
+    if graph.gnc_exit is not None:
+        summary["gnc_exit"] = graph.gnc_exit
+    if mode == "realtime" and plant is not None:
+        rt = dict(plant.get("realtime") or {})
+        rt["late_plant_ticks"] = (plant.get("timing") or {}).get("missed_deadlines", 0)
+        sensors = graph.nodes.get("sensors") or {}
+        ticks = sensors.get("sensor_ticks") or {}
+        rt["sensor_ticks_published"] = ticks.get("published")
+        rt["sensor_ticks_skipped"] = ticks.get("skipped")
+        rt["sensor_ticks_repeated"] = ticks.get("repeated")
+        summary["realtime"] = rt
     return summary
 
 

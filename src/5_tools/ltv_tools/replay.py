@@ -301,7 +301,9 @@ def replay_ros(recording: Recording, rate: float = 1.0, topics: Iterable[str] | 
                                  f"recorded: {', '.join(sorted(recording.types))}")
     clock = contract.TOPIC["clock"].name
     has_clock = clock in recording.types
-    msgs = [m for m in recording.messages if want is None or m[0] in want or m[0] == clock]
+    sync = {t.name for t in contract.SYNC_TOPICS}  # the recorded handshake is not replayed
+    msgs = [m for m in recording.messages if (want is None and m[0] not in sync) or (want and m[0] in want)
+            or m[0] == clock]
     dom, lease = _domain(domain, current_domain)
     result = RosReplayResult(dom)
     session = None
@@ -481,6 +483,10 @@ def gnc_check(recording: Recording, scenario: str | os.PathLike | None = None, o
         ready = set()
         subs.append(node.create_subscription(message_class(contract.MSG_STRING), names["ready"],
                                              lambda m: ready.add(m.data), qos_profile(contract.QOS_READY)))
+        # the GNC announces once its ready publisher has all its readers (plant and recorder)
+        subs += [node.create_subscription(message_class(contract.MSG_STRING), names["ready"], lambda m: None,
+                                          qos_profile(contract.QOS_READY))
+                 for _ in range(len(contract.TOPIC["ready"].subscribers) - 1)]
         if gnc_cmd:
             argv, shell = gnc_cmd, True
         else:

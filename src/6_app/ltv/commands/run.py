@@ -38,6 +38,8 @@ def cmd_run(args) -> int:
     if args.engine == "ros" and summary.get("failure"):
         print(f"error: {summary['failure']} (logs in {run_dir / 'logs'})", file=sys.stderr)
     print(summary_line(summary))
+    if summary.get("realtime"):
+        print(realtime_line(summary["realtime"]))
     print(f"run folder: {run_dir}")
     code = result.exit_code
     if assertions or getattr(args, "junit", None):
@@ -59,6 +61,14 @@ def summary_line(summary: dict) -> str:
     if summary.get("real_time_factor"):
         line += f"({summary['real_time_factor']:.1f}x real time)"
     return line
+
+
+def realtime_line(rt: dict) -> str:
+    """What real time cost (docs/interface.md, real time mode)."""
+    return (f"real time: {rt.get('plant_ticks')} plant ticks, {rt.get('late_plant_ticks')} late; sensor ticks "
+            f"{rt.get('sensor_ticks_published')} published, {rt.get('sensor_ticks_skipped')} skipped, "
+            f"{rt.get('sensor_ticks_repeated')} repeated; {rt.get('gnc_ticks_without_command')} GNC ticks stepped "
+            f"without their command, {rt.get('commands_late')} commands late")
 
 
 def add_parser(sub) -> None:
