@@ -46,11 +46,13 @@ TOPIC_POSE = "/ltv/sensors/pose"
 TOPIC_COMMAND = "/ltv/gnc/command"
 TOPIC_STATUS = "/ltv/gnc/status"
 TOPIC_READY = "/ltv/sync/ready"
+TOPIC_END = "/ltv/sync/end"
 READY_ROLE = "gnc"
 COMMAND_LABEL = "ltv_gnc_command:stamp_s|throttle_cmd|gimbal_n_cmd|gimbal_m_cmd|roll_cmd"
 STATUS_LABEL = ("ltv_gnc_status:stamp_s|phase|vx_ref|vy_ref|pitch_ref|throttle_trim|"
                 "gimbal_n_trim|est_x|est_y|est_z|est_vx|est_vy|est_vz")
 COMMAND_SUBSCRIBERS = 3          # plant, RCS driver, recorder
+READY_SUBSCRIBERS = 2            # plant, recorder
 READY_PERIOD_S = 0.2
 THROTTLE_RANGE = (0.0, 1.0)
 GIMBAL_RANGE = 0.5               # rad, contract range of both gimbal commands
@@ -61,6 +63,10 @@ DEFAULT_GIMBAL_MAX_DEG = 10.0
 QOS = QoSProfile(reliability=ReliabilityPolicy.RELIABLE,
                  durability=DurabilityPolicy.VOLATILE,
                  history=HistoryPolicy.KEEP_ALL)
+READY_QOS = QoSProfile(reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE,
+                       history=HistoryPolicy.KEEP_LAST, depth=10)
+END_QOS = QoSProfile(reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL,
+                     history=HistoryPolicy.KEEP_LAST, depth=1)
 
 # --------------------------------------------------------------------------
 # Our own vehicle model (numbers of the LTV, hard-coded: this GNC's model,
@@ -155,7 +161,9 @@ class SimpleGnc(Node):
 
         self.pub_cmd = self.create_publisher(Float64MultiArray, TOPIC_COMMAND, QOS)
         self.pub_status = self.create_publisher(Float64MultiArray, TOPIC_STATUS, QOS)
-        self.pub_ready = self.create_publisher(String, TOPIC_READY, QOS)
+        self.pub_ready = self.create_publisher(String, TOPIC_READY, READY_QOS)
+        self.sub_end = self.create_subscription(String, TOPIC_END, self.on_end, END_QOS)
+        self.ended = None            # the end-of-run reason, once received
         self.sub_imu = self.create_subscription(Imu, TOPIC_IMU, self.on_imu, QOS)
         self.sub_pose = self.create_subscription(PoseStamped, TOPIC_POSE, self.on_pose, QOS)
         self.ready_timer = self.create_timer(READY_PERIOD_S, self.on_ready_timer)
@@ -192,7 +200,7 @@ class SimpleGnc(Node):
     # ------------------------------------------------------------ handshake
     def matched(self):
         return (self.pub_cmd.get_subscription_count() >= COMMAND_SUBSCRIBERS
-                and self.pub_ready.get_subscription_count() >= 1
+                and self.pub_ready.get_subscription_count() >= READY_SUBSCRIBERS
                 and self.sub_imu.get_publisher_count() >= 1
                 and self.sub_pose.get_publisher_count() >= 1)
 
@@ -202,6 +210,9 @@ class SimpleGnc(Node):
             return
         if self.matched():
             self.pub_ready.publish(String(data=READY_ROLE))
+
+    def on_end(self, msg):
+        self.ended = msg.data
 
     # -------------------------------------------------------------- sensors
     def on_imu(self, msg):
@@ -378,7 +389,10 @@ def main(args=None):
     idle_exit_s = float(os.environ.get("SIMPLE_GNC_IDLE_EXIT_S", "30"))
     try:
         while rclpy.ok():
-            rclpy.spin_once(node, timeout_sec=0.5)
+            rclpy.spin_once(node, timeout_sec=0.1)
+            if node.ended is not None:   # the end-of-run message: leave at once (within 2 s)
+                node.get_logger().info(f"end of run ({node.ended}): exiting")
+                break
             # leave once the flight has stopped ticking for a while (orchestrator gone)
             if (node.last_tick_wall is not None
                     and time.monotonic() - node.last_tick_wall > idle_exit_s):

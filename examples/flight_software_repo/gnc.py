@@ -12,7 +12,9 @@ imported):
 * once the command publisher is matched with its three subscribers (plant,
   RCS driver, recorder) and both sensor topics have their publisher, announce
   readiness: std_msgs/String ``gnc`` on /ltv/sync/ready every 0.2 s until the
-  first sensor message arrives;
+  first sensor message arrives (the ready publisher matched with its two readers: plant, recorder);
+* exit (code 0) on the end-of-run message, std_msgs/String on /ltv/sync/end
+  (QoS reliable / transient local / keep-last 1), within 2 s;
 * answer every GNC tick (both sensor messages of the tick received) with one
   /ltv/gnc/command whose ``stamp_s`` repeats the sensors' stamp, and a
   /ltv/gnc/status for the logs and the simulator's progress line.
@@ -41,8 +43,11 @@ QOS = QoSProfile(history=HistoryPolicy.KEEP_ALL, depth=1, reliability=Reliabilit
                  durability=DurabilityPolicy.VOLATILE)
 READY_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.RELIABLE,
                        durability=DurabilityPolicy.VOLATILE)
+END_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
 READY_PERIOD_S = 0.2
 COMMAND_SUBSCRIBERS = 3  # plant, RCS driver, recorder
+READY_SUBSCRIBERS = 2  # plant, recorder
 
 
 def array(label: str, values) -> Float64MultiArray:
@@ -72,6 +77,8 @@ class FlightSoftware(Node):
         self.ready_pub = self.create_publisher(String, "/ltv/sync/ready", READY_QOS)
         self.imu_sub = self.create_subscription(Imu, "/ltv/sensors/imu", self.on_imu, QOS)
         self.pose_sub = self.create_subscription(PoseStamped, "/ltv/sensors/pose", self.on_pose, QOS)
+        self.end_sub = self.create_subscription(String, "/ltv/sync/end", self.on_end, END_QOS)
+        self.ended: str | None = None
         self.imu: dict[int, tuple] = {}
         self.pose: dict[int, tuple] = {}
         self.started = False
@@ -85,8 +92,12 @@ class FlightSoftware(Node):
             self.timer.cancel()
             return
         if (self.cmd_pub.get_subscription_count() >= COMMAND_SUBSCRIBERS
+                and self.ready_pub.get_subscription_count() >= READY_SUBSCRIBERS
                 and self.imu_sub.get_publisher_count() >= 1 and self.pose_sub.get_publisher_count() >= 1):
             self.ready_pub.publish(String(data="gnc"))
+
+    def on_end(self, msg: String) -> None:
+        self.ended = msg.data
 
     def tick_of(self, t: float) -> int:
         return int(round(t * self.plant_hz))
@@ -134,7 +145,10 @@ def main() -> int:
     node = FlightSoftware(scenario or {})
     print(f"example GNC up (ROS_DOMAIN_ID={os.environ.get('ROS_DOMAIN_ID')}, scenario {path})", flush=True)
     try:
-        rclpy.spin(node)
+        while rclpy.ok() and node.ended is None:
+            rclpy.spin_once(node, timeout_sec=0.1)
+        if node.ended is not None:
+            print(f"example GNC: end of run ({node.ended})", flush=True)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:

@@ -46,6 +46,7 @@
 #define READY_ROLE "gnc"
 #define READY_PERIOD_S 0.2
 #define COMMAND_SUBSCRIBERS 3            /* plant, RCS driver, recorder */
+#define READY_SUBSCRIBERS 2              /* plant, recorder */
 #define COMMAND_LABEL "ltv_gnc_command:stamp_s|throttle_cmd|gimbal_n_cmd|gimbal_m_cmd|roll_cmd"
 #define COMMAND_SIZE 5
 #define STATUS_LABEL "ltv_gnc_status:stamp_s|phase|vx_ref|vy_ref|pitch_ref|throttle_trim|gimbal_n_trim|" \
@@ -291,7 +292,7 @@ int main(int argc, char **argv) {
       IGNORE(rcl_publisher_get_subscription_count(&pub_ready, &n_ready));
       IGNORE(rcl_subscription_get_publisher_count(&sub_imu, &n_imu));
       IGNORE(rcl_subscription_get_publisher_count(&sub_pose, &n_pose));
-      if (n_cmd >= COMMAND_SUBSCRIBERS && n_ready >= 1 && n_imu >= 1 && n_pose >= 1) {
+      if (n_cmd >= COMMAND_SUBSCRIBERS && n_ready >= READY_SUBSCRIBERS && n_imu >= 1 && n_pose >= 1) {
         if (!matched_logged) LOG("matched: announcing readiness on " TOPIC_READY);
         matched_logged = true;
         if (rcl_publish(&pub_ready, &ready_msg, NULL) == RCL_RET_OK) announcements++;
