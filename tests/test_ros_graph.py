@@ -94,10 +94,14 @@ def test_every_recorded_message_decodes_with_an_independent_reader(case1):
         summary_stats = reader.get_summary().statistics
         metadata = {m.name: m for m in reader.iter_metadata()}
     ticks = summary(case1 / "ros")["recorded_messages"]
+    sync = {t.name for t in contract.SYNC_TOPICS}  # the handshake (readiness, end of run) is recorded too
+    assert sync <= set(counts)
+    assert summary(case1 / "ros")["recorded_sync_messages"] == {n: counts[n] for n in sync}
+    n_sync = sum(counts.pop(n) for n in sync)
     assert set(counts) == {t.name for t in contract.DATA_TOPICS}
     assert len(set(counts.values())) == 1, counts  # one message per topic and tick, none lost
     assert counts == ticks
-    assert summary_stats.message_count == sum(counts.values())
+    assert summary_stats.message_count == sum(counts.values()) + n_sync
     assert "rosbag2" in metadata
 
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import sys
 
-from ltv_nodes.runtime import LOCKSTEP, LtvNode, main_for
+from ltv_nodes.runtime import LOCKSTEP, LtvNode, TimingStats, main_for
 from ltv_gnc.navigation import NavEstimate
 from ltv_msgs_py.contract import COMMAND, STAMP_INDEX, STATUS, TRUTH, MalformedMessage
 from ltv_msgs_py.ros import array_message, checked_tick, read_array, read_imu, read_pose
@@ -70,6 +70,8 @@ class GncNode(LtvNode):
         self.step(t, SensorReadings(pos, q, w, f), truth)
 
     def step(self, t: float, readings: SensorReadings, truth) -> None:
+        if self.timing is not None:
+            self.timing.tick()  # real time: the wall period between the ticks answered
         self.state, out = self.gnc.step(t, self.state, readings, truth=truth)
         c, e = out.command, out.estimate
         self.pub["command"].publish(array_message(COMMAND, (t, c.throttle_cmd, c.gimbal_n_cmd, c.gimbal_m_cmd,
@@ -78,6 +80,8 @@ class GncNode(LtvNode):
                                                           c.gimbal_n_trim, *e.position, *e.velocity)))
 
     def run(self, executor, stop) -> None:
+        if self.mode != LOCKSTEP:
+            self.timing = TimingStats(self.gnc.period_s)
         self.become_ready()
         while not stop["flag"]:
             executor.spin_once(timeout_sec=0.1)

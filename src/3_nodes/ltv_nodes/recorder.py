@@ -72,6 +72,7 @@ class RecorderNode(LtvNode):
         # the handshake (readiness announcements, end of run), each with its own QoS; its publishers
         # come and go, so nothing waits for them
         self.last_log_ns = 0
+        self.sync_counts: dict[str, int] = {}
         for topic in contract.SYNC_TOPICS:
             sq = contract.SYNC_QOS[topic.key]
             self.writer.add_channel(topic.name, topic.type, qos_profiles_yaml(sq.reliability, sq.durability,
@@ -94,7 +95,7 @@ class RecorderNode(LtvNode):
         """A handshake message carries no simulated time: it is logged at the latest simulated time
         recorded so far (0 for the readiness announcements, which come before the flight)."""
         self.writer.write(topic.name, raw, self.last_log_ns, time.time_ns())
-        self.counts[topic.name] = self.counts.get(topic.name, 0) + 1
+        self.sync_counts[topic.name] = self.sync_counts.get(topic.name, 0) + 1
         self.last_rx = time.monotonic()
 
     def run(self, executor, stop) -> None:
@@ -111,7 +112,7 @@ class RecorderNode(LtvNode):
 
     def result(self) -> dict:
         out = super().result()
-        out.update({"output": self.path, "messages": self.counts})
+        out.update({"output": self.path, "messages": self.counts, "sync_messages": self.sync_counts})
         return out
 
 

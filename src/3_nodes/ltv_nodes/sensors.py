@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 import sys
 
-from ltv_nodes.runtime import LtvNode, main_for
+from ltv_nodes.runtime import LOCKSTEP, LtvNode, TimingStats, main_for
 from ltv_msgs_py import contract
 from ltv_msgs_py.contract import TRUTH, WIND, MalformedMessage
 from ltv_msgs_py.ros import array_message, imu_message, pose_message, read_array, tick_of
@@ -60,6 +60,8 @@ class SensorsNode(LtvNode):
             self.skipped += (k - 1) // self.n_sens - self.last_k // self.n_sens
         self.last_k = k
         if k % self.n_sens == 0:
+            if self.timing is not None:
+                self.timing.tick()  # real time: the wall period between the sensor ticks answered
             self.sample(values)
             self.published += 1
 
@@ -79,6 +81,8 @@ class SensorsNode(LtvNode):
         self.pub["pose"].publish(pose_message(t, readings.position_m, readings.quaternion))
 
     def run(self, executor, stop) -> None:
+        if self.mode != LOCKSTEP:
+            self.timing = TimingStats(self.sensors.period_s)
         self.become_ready()
         while not stop["flag"]:
             executor.spin_once(timeout_sec=0.1)

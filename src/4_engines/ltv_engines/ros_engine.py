@@ -51,6 +51,7 @@ def summarise_graph(cfg: dict, seed: int, graph: GraphResult, mode: str, gnc: st
         "exit_codes": graph.exit_codes,
         "rejected_messages": {n: d.get("rejected", {}) for n, d in graph.nodes.items() if d},
         "recorded_messages": (graph.nodes.get("recorder") or {}).get("messages"),
+        "recorded_sync_messages": (graph.nodes.get("recorder") or {}).get("sync_messages"),
         "recording": str(graph.run_dir / "run.mcap"),
     })
     timing = {n: d["timing"] for n, d in graph.nodes.items() if d and "timing" in d}
