@@ -114,8 +114,13 @@ def test_two_lockstep_runs_are_identical(tmp_path):
         assert a[key] == b[key], key
     ra, rb = recorded(tmp_path / "a"), recorded(tmp_path / "b")
     assert ra.keys() == rb.keys()
+    ready, end = contract.TOPIC["ready"].name, contract.TOPIC["end"].name
     for topic in ra:
+        if topic == ready:  # the handshake runs on wall time: who announced, not how often or in what order
+            assert set(ra[topic]) == set(rb[topic])
+            continue
         assert ra[topic] == rb[topic], f"payloads differ on {topic}"
+    assert ra[end] == rb[end] and len(ra[end]) == 1
 
 
 def test_parallel_runs_on_different_domains_do_not_interfere(tmp_path):
