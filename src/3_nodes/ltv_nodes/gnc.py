@@ -23,6 +23,8 @@ class GncNode(LtvNode):
     def __init__(self):
         super().__init__()
         self.gnc = self.system.gnc
+        # event driven in real time too (each stamp answered once); timing = wall period between answers
+        self.timing = TimingStats(self.gnc.period_s) if self.mode != LOCKSTEP else None
         self.state = self.gnc.initial_state()
         self.n_gnc = self.ticks("gnc_hz")
         self.truth_fed = self.system.navigation_mode == "truth"
@@ -79,15 +81,6 @@ class GncNode(LtvNode):
         self.pub["status"].publish(array_message(STATUS, (t, c.phase, c.vxd, c.vyd, c.pitch_ref_rad, c.throttle_trim,
                                                           c.gimbal_n_trim, *e.position, *e.velocity)))
 
-    def run(self, executor, stop) -> None:
-        if self.mode != LOCKSTEP:
-            self.timing = TimingStats(self.gnc.period_s)
-        self.become_ready()
-        while not stop["flag"]:
-            executor.spin_once(timeout_sec=0.1)
-
-    def shutdown(self) -> None:
-        self.flush(self.pub.values())
 
 
 def main(argv=None) -> int:

@@ -30,6 +30,8 @@ class SensorsNode(LtvNode):
     def __init__(self):
         super().__init__()
         self.wind_block, self.sensors = self.system.wind, self.system.sensors
+        # event driven in real time too (each stamp answered once); timing = wall period between answers
+        self.timing = TimingStats(self.sensors.period_s) if self.mode != LOCKSTEP else None
         self.wind_state = self.wind_block.initial_state()
         self.wind_applied = (0.0, 0.0, 0.0)  # the wind the plant integrates with, held between ticks
         self.n_sens = self.ticks("sensors_hz")
@@ -80,20 +82,10 @@ class SensorsNode(LtvNode):
                                             readings.specific_force_mps2))
         self.pub["pose"].publish(pose_message(t, readings.position_m, readings.quaternion))
 
-    def run(self, executor, stop) -> None:
-        if self.mode != LOCKSTEP:
-            self.timing = TimingStats(self.sensors.period_s)
-        self.become_ready()
-        while not stop["flag"]:
-            executor.spin_once(timeout_sec=0.1)
-
     def result(self) -> dict:
         out = super().result()
         out["sensor_ticks"] = {"published": self.published, "skipped": self.skipped, "repeated": self.repeated}
         return out
-
-    def shutdown(self) -> None:
-        self.flush(self.pub.values())
 
 
 def main(argv=None) -> int:
