@@ -17,6 +17,8 @@ from pathlib import Path
 
 import pytest
 
+from ltv_msgs_py import contract
+
 ROOT = Path(__file__).resolve().parents[1]
 LTV = [sys.executable, "-m", "ltv.cli"]
 
@@ -76,7 +78,10 @@ def test_ros_replay_republishes_every_message_once_in_order_unchanged(run, tmp_p
         lease.release()
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert f"ROS_DOMAIN_ID={lease.domain}" in proc.stdout
-    original, replayed = messages(run / "run.mcap"), messages(tmp_path / "replayed.mcap")
+    # the recorded handshake (readiness, end of run) is not replayed: the data topics are
+    data_topics = {t.name for t in contract.DATA_TOPICS}
+    original = [m for m in messages(run / "run.mcap") if m[0] in data_topics]
+    replayed = [m for m in messages(tmp_path / "replayed.mcap") if m[0] in data_topics]
     assert len(replayed) == len(original) == 9 * 501
     a, b = per_topic(original), per_topic(replayed)
     assert set(a) == set(b)
@@ -154,12 +159,15 @@ def _damaged_copy(run: Path, dest: Path, keep: float | None = None, flip_at: flo
     for name in ("scenario.yaml", "summary.json"):
         (dest / name).write_bytes((run / name).read_bytes())
     src = read_messages(run / "run.mcap", decode=False)
-    types = {ch.topic: src.schemas[ch.schema_id].name for ch in src.channels.values()}
+    # the data topics only: the handshake's messages run on wall time and would move the damage around
+    data_topics = {t.name for t in contract.DATA_TOPICS}
+    types = {ch.topic: src.schemas[ch.schema_id].name for ch in src.channels.values() if ch.topic in data_topics}
     with McapRecorder(dest / "run.mcap", chunk_size=16 * 1024) as w:
         for topic in sorted(types):
             w.add_channel(topic, types[topic])
         for topic, log_time, data in src:
-            w.write(topic, data, log_time, log_time)
+            if topic in data_topics:
+                w.write(topic, data, log_time, log_time)
     data = bytearray((dest / "run.mcap").read_bytes())
     if keep is not None:
         data = data[:int(len(data) * keep)]
@@ -197,9 +205,10 @@ def test_corrupt_chunk_is_skipped_and_named(run, tmp_path):
     assert proc.returncode == 1
     assert "damaged" in proc.stderr and ("corrupt" in proc.stderr or "CRC" in proc.stderr), proc.stderr
     rec = open_recording(mcap)
-    assert not rec.complete and 0 < len(rec.messages) < 9 * 501
-    res = replay_ros(rec, rate=0)  # republishes what is readable (on a leased domain)
-    assert sum(res.published.values()) == len(rec.messages)
+    data = [m for m in rec.messages if m[0] in {t.name for t in contract.DATA_TOPICS}]
+    assert not rec.complete and 0 < len(data) < 9 * 501
+    res = replay_ros(rec, rate=0)  # republishes what is readable (on a leased domain), not the handshake
+    assert sum(res.published.values()) == len(data)
 
 
 def test_not_an_mcap_file_is_bad_input(tmp_path):

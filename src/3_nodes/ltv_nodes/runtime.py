@@ -158,7 +158,8 @@ class LtvNode(Node):
                                                     qos_profile(contract.QOS_READY))
         pubs = dict(self._pubs)
         if self._ready_pub is not None:
-            pubs["ready"] = (self._ready_pub, len(contract.TOPIC["ready"].subscribers))
+            readers = contract.TOPIC["ready"].subscribers  # the recorder's own reader matches at once: it
+            pubs["ready"] = (self._ready_pub, 1 if self.role in readers else len(readers))  # waits for no plant
         while True:
             missing = [f"{contract.TOPIC[k].name} has {p.get_subscription_count()}/{n} subscribers"
                        for k, (p, n) in pubs.items() if p.get_subscription_count() < n]
