@@ -1,7 +1,7 @@
 """ROS 2 node of the sensors and the wind: adapters around SensorBlock and WindBlock.
 
-On each truth message of a tick where the sensors are due (lockstep), or on
-its wall timer with the latest truth (real time), it steps the wind block
+On each truth message of a tick where the sensors are due (in lockstep and in
+real time alike: each stamp is answered once, docs/interface.md), it steps the wind block
 (altitude and air-relative speed from the truth, the wind it applied last) and
 the sensor block, and publishes the wind (for the plant), the IMU and the
 position/attitude measurement (for the GNC).  Random draws come from the
@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 import sys
 
-from ltv_nodes.runtime import LOCKSTEP, LtvNode, main_for
+from ltv_nodes.runtime import LOCKSTEP, LtvNode, TimingStats, main_for
 from ltv_msgs_py import contract
 from ltv_msgs_py.contract import TRUTH, WIND, MalformedMessage
 from ltv_msgs_py.ros import array_message, imu_message, pose_message, read_array, tick_of
@@ -30,7 +30,8 @@ class SensorsNode(LtvNode):
     def __init__(self):
         super().__init__()
         self.wind_block, self.sensors = self.system.wind, self.system.sensors
-        self.realtime_period_s = self.sensors.period_s
+        # event driven in real time too (each stamp answered once); timing = wall period between answers
+        self.timing = TimingStats(self.sensors.period_s) if self.mode != LOCKSTEP else None
         self.wind_state = self.wind_block.initial_state()
         self.wind_applied = (0.0, 0.0, 0.0)  # the wind the plant integrates with, held between ticks
         self.n_sens = self.ticks("sensors_hz")
@@ -41,7 +42,8 @@ class SensorsNode(LtvNode):
         for key in ("imu", "pose"):
             self.pub[key] = self.publisher(key, expect=len(contract.TOPIC[key].subscribers) - 1 + gnc_reads)
         self.subscription("truth", self.on_truth)
-        self.latest = None
+        self.last_k: int | None = None
+        self.published = self.skipped = self.repeated = 0  # sensor ticks
 
     def on_truth(self, msg) -> None:
         try:
@@ -49,12 +51,21 @@ class SensorsNode(LtvNode):
         except MalformedMessage as exc:
             self.reject("truth", exc)
             return
-        if self.mode == LOCKSTEP:
-            k = tick_of(values[STAMP], self.base_period)
-            if k % self.n_sens == 0:
-                self.sample(values)
-        else:
-            self.latest = values
+        # Lockstep and real time alike: each truth message of a sensor tick is answered once, with
+        # its own stamp (in real time the plant's wall timer paces the truth, docs/interface.md).
+        k = tick_of(values[STAMP], self.base_period)
+        if self.last_k is not None and k <= self.last_k:
+            self.repeated += 1  # a stamp seen before is never published again
+            return
+        if self.last_k is not None:
+            # sensor ticks strictly between the previous truth and this one never reached us
+            self.skipped += (k - 1) // self.n_sens - self.last_k // self.n_sens
+        self.last_k = k
+        if k % self.n_sens == 0:
+            if self.timing is not None:
+                self.timing.tick()  # real time: the wall period between the sensor ticks answered
+            self.sample(values)
+            self.published += 1
 
     def sample(self, values) -> None:
         t = values[STAMP]
@@ -71,10 +82,10 @@ class SensorsNode(LtvNode):
                                             readings.specific_force_mps2))
         self.pub["pose"].publish(pose_message(t, readings.position_m, readings.quaternion))
 
-    def on_realtime_tick(self) -> None:
-        """Real time: sample the newest true state."""
-        if self.latest is not None:
-            self.sample(self.latest)
+    def result(self) -> dict:
+        out = super().result()
+        out["sensor_ticks"] = {"published": self.published, "skipped": self.skipped, "repeated": self.repeated}
+        return out
 
 
 def main(argv=None) -> int:

@@ -17,7 +17,7 @@ import sys
 from .commands.common import EXIT_BAD_INPUT, EXIT_CODES_HELP, EXIT_INTERRUPTED, HelpFormatter
 from ltv_assembly.scenario import ScenarioError
 
-COMMANDS = ("run", "trim", "linearize", "figures", "replay", "report", "mc", "envelope", "keys")
+COMMANDS = ("run", "trim", "linearize", "figures", "replay", "report", "mc", "envelope", "ros-flags", "keys")
 
 
 def version() -> str:
@@ -36,7 +36,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--version", action="version", version=f"%(prog)s {version()}")
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for name in COMMANDS:
-        importlib.import_module(f"ltv.commands.{name}").add_parser(sub)
+        importlib.import_module(f"ltv.commands.{name.replace('-', '_')}").add_parser(sub)
     for sp in sub.choices.values():  # every command documents the exit codes
         if not sp.epilog:
             sp.epilog = EXIT_CODES_HELP
