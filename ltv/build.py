@@ -12,13 +12,16 @@ from ltv_gnc.guidance import Guidance, Mission
 from ltv_gnc.navigation import Navigator
 from ltv_plant.dynamics import PlantModel
 from ltv_plant.environment import WindBlock, WindParams
+from ltv_plant.faults import FaultSchedule, parse_faults
 from ltv_plant.plant import InitialConditions, Plant
 from ltv_plant.sensors import SensorBlock, SensorParams
 from ltv_plant.vehicle import ActuatorParams, VehicleParams
 from ltv_rcs.pwpf import PwpfModulator, PwpfParams
 
-STREAMS = ("dispersion", "sensors", "wind")
-"""Independent random streams of a run, spawned in this order from the run's seed."""
+STREAMS = ("dispersion", "sensors", "wind", "faults")
+"""Independent random streams of a run, spawned in this order from the run's seed (``SeedSequence.spawn``
+gives child i the same numbers whatever the number of children, so adding ``faults`` last left the
+other streams unchanged; only the ``*_noise`` faults draw from it)."""
 
 
 def generators(seed: int) -> dict[str, np.random.Generator]:
@@ -58,6 +61,7 @@ class System:
     timeout_s: float
     crash_speed_mps: float
     mission: Mission
+    faults: FaultSchedule = FaultSchedule()
 
     @property
     def blocks(self):
@@ -102,20 +106,21 @@ def build(cfg: dict, seed: int | None = None, disperse: bool = False) -> tuple[S
     )
     r = cfg["rates"]
     period = 1.0 / r["plant_hz"]
+    faults = fault_schedule(cfg)
     ic = cfg["initial"]
     run = cfg["run"]
     plant = Plant(replace(nominal, vehicle=true_vehicle),
                   InitialConditions(ic["position_m"], ic["velocity_mps"], ic["pitch_deg"]),
-                  period, r["integrator_substeps"], run["touchdown_arm_altitude_m"])
+                  period, r["integrator_substeps"], run["touchdown_arm_altitude_m"], faults=faults)
     env = cfg["environment"]
     wind = WindBlock(WindParams(uniform_mps=env["wind_mps"], turbulence_enabled=env["turbulence"],
                                 turbulence_intensity=env["turbulence_intensity"],
                                 turbulence_layer_m=env["turbulence_layer_m"],
-                                airspeed_floor_mps=env["airspeed_floor_mps"]), 1.0 / r["sensors_hz"])
+                                airspeed_floor_mps=env["airspeed_floor_mps"]), 1.0 / r["sensors_hz"], faults=faults)
     s = cfg["sensors"]
     sensors = SensorBlock(SensorParams(attitude_noise_deg=s["attitude_noise_deg"], position_noise_m=s["position_noise_m"],
                                        rate_noise_radps=s["rate_noise_radps"], accel_noise_mps2=s["accel_noise_mps2"],
-                                       enabled=s["enabled"]), 1.0 / r["sensors_hz"])
+                                       enabled=s["enabled"]), 1.0 / r["sensors_hz"], faults=faults)
     gnc_period = 1.0 / r["gnc_hz"]
     pos_sigma = s["position_noise_m"] / math.sqrt(3.0) if s["enabled"] else 0.0
     nav = Navigator(gnc_period, cfg["navigation"]["accel_sigma_mps2"], pos_sigma, tuple(ic["velocity_mps"]),
@@ -126,5 +131,11 @@ def build(cfg: dict, seed: int | None = None, disperse: bool = False) -> tuple[S
     rcs = PwpfModulator(PwpfParams(gain=rc["gain"], tau_s=rc["tau_s"], u_on=rc["u_on"], u_off=rc["u_off"]),
                         1.0 / r["rcs_hz"])
     system = System(plant, wind, sensors, gnc, rcs, cfg["navigation"]["mode"], disp, run["timeout_s"],
-                    run["crash_speed_mps"], ms)
+                    run["crash_speed_mps"], ms, faults)
     return system, rngs
+
+
+def fault_schedule(cfg: dict) -> FaultSchedule:
+    """The scenario's ``faults:`` (already validated) as a schedule on the plant tick."""
+    specs = parse_faults(cfg.get("faults") or [], "faults", cfg["mission"]["kind"])
+    return FaultSchedule(specs, 1.0 / cfg["rates"]["plant_hz"])

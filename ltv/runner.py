@@ -36,6 +36,10 @@ HISTORY_FIELDS = (
 )
 
 
+NO_POSITION = (math.nan, math.nan, math.nan)
+"""meas_x, meas_y, meas_z of a tick without a position reading (position dropout)."""
+
+
 @dataclass
 class FlightResult:
     """What a flight produced: the final plant state, the time history and timings."""
@@ -47,6 +51,7 @@ class FlightResult:
     wall_time_s: float
     aborted: bool = False
     final_phase: int = 0
+    faults: list | None = None  # the summary's fault list (FaultSchedule.report), None without faults
 
 
 def truth_estimate(x) -> NavEstimate:
@@ -60,10 +65,15 @@ def fly(system: System, rngs: dict, progress: Callable | None = None, record_eve
     n_wind, n_sens = ticks_per_period(wind, base), ticks_per_period(sensors, base)
     n_gnc, n_rcs = ticks_per_period(gnc, base), ticks_per_period(rcs, base)
     truth_fed = system.navigation_mode == "truth"
-    rng_sens, rng_wind = rngs["sensors"], rngs["wind"]
+    rng_sens, rng_wind, rng_faults = rngs["sensors"], rngs["wind"], rngs.get("faults")
+    schedule = system.faults
+    fs = schedule.initial_state() if schedule else None
+    act = None
+    phase = 0  # the GNC phase of the last GNC update (fault triggers on phase entry)
 
     ps = plant.initial_state()
     ws, gs, rs = wind.initial_state(), gnc.initial_state(), rcs.initial_state()
+    ss = sensors.initial_state()
     x0 = ps.x
     controls = Controls(x0[IDX["throttle"]], 0.0, 0.0, 0.0)
     out = plant.output(ps, controls)
@@ -77,26 +87,30 @@ def fly(system: System, rngs: dict, progress: Callable | None = None, record_eve
         while True:
             t = k * base
             x = out.x
+            if schedule:
+                fs, act = schedule.step(k, fs, x[1], phase)
             if k % n_wind == 0:
                 vrx, vry, vrz = x[3] - controls.wind_x, x[4] - controls.wind_y, x[5] - controls.wind_z
-                ws, wind_out = wind.step(t, ws, WindInputs(x[1], math.sqrt(vrx * vrx + vry * vry + vrz * vrz)), rng_wind)
+                ws, wind_out = wind.step(t, ws, WindInputs(x[1], math.sqrt(vrx * vrx + vry * vry + vrz * vrz), act),
+                                         rng_wind)
             if k % n_sens == 0:
-                _, readings = sensors.step(t, None, SensorTruth(x[0:3], x[6:10], x[10:13], out.specific_force_body),
-                                           rng_sens)
+                ss, readings = sensors.step(t, ss, SensorTruth(x[0:3], x[6:10], x[10:13], out.specific_force_body, act),
+                                            rng_sens, rng_faults)
             if k % n_gnc == 0:
                 gs, gnc_out = gnc.step(t, gs, readings, truth=truth_estimate(x) if truth_fed else None)
                 cmd, est = gnc_out.command, gnc_out.estimate
+                phase = int(cmd.phase)
             if k % n_rcs == 0:
                 rs, rcs_out = rcs.step(t, rs, cmd.roll_cmd)
             w = wind_out.velocity_local_mps
             controls = Controls(cmd.throttle_cmd, cmd.gimbal_n_cmd, cmd.gimbal_m_cmd, rcs_out.roll_deflection,
-                                w[0], w[1], w[2])
+                                w[0], w[1], w[2], act, rcs_out.thrusters if schedule else None)
             acc = out.accel_local
             a = math.sqrt(acc[0] * acc[0] + acc[1] * acc[1] + acc[2] * acc[2])
             if a > max_acc:
                 max_acc = a
             if k % record_every == 0 or out.landed:
-                rows.append((t, *x, *w, *readings.position_m, *readings.quaternion, *est.velocity,
+                rows.append((t, *x, *w, *(readings.position_m or NO_POSITION), *readings.quaternion, *est.velocity,
                              cmd.throttle_cmd, cmd.gimbal_n_cmd, cmd.gimbal_m_cmd, cmd.roll_cmd,
                              *rcs_out.thrusters, rcs_out.roll_deflection,
                              cmd.phase, cmd.vxd, cmd.vyd, cmd.pitch_ref_rad, cmd.throttle_trim, cmd.gimbal_n_trim,
@@ -112,4 +126,5 @@ def fly(system: System, rngs: dict, progress: Callable | None = None, record_eve
     wall = time.perf_counter() - wall0
     hist = np.array(rows, dtype=float) if rows else np.zeros((0, len(HISTORY_FIELDS)))
     sim_t = ps.touchdown.time_s if ps.touchdown is not None else ps.t
-    return FlightResult(ps, hist, max_acc, sim_t, wall, aborted, cmd.phase if cmd is not None else 0)
+    report = schedule.report(fs.onset, k) if schedule else None
+    return FlightResult(ps, hist, max_acc, sim_t, wall, aborted, cmd.phase if cmd is not None else 0, report)

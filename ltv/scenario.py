@@ -162,7 +162,8 @@ SCHEMA: dict[str, dict[str, Field]] = {
     },
 }
 
-TOP_KEYS = ("name", "description", *SCHEMA)
+TOP_KEYS = ("name", "description", *SCHEMA, "faults")
+"""``faults``: a list of fault specifications (ltv_plant/faults.py, docs/faults.md), validated there."""
 
 
 def _coerce(path: str, field: Field, value):
@@ -211,9 +212,12 @@ def validate(raw: Any, source: str = "scenario") -> dict:
     cfg = defaults()
     cfg["name"] = Path(source).stem
     cfg["description"] = ""
+    cfg["faults"] = []
     for key, value in raw.items():
         if key not in TOP_KEYS:
             raise ScenarioError(f"{source}: unknown key '{key}'; allowed top-level keys: {', '.join(TOP_KEYS)}")
+        if key == "faults":
+            continue
         if key in ("name", "description"):
             if not isinstance(value, str):
                 raise ScenarioError(f"{source}: {key}: expected a string, got {value!r}")
@@ -229,6 +233,14 @@ def validate(raw: Any, source: str = "scenario") -> dict:
                     f"{source}: unknown key '{key}.{sub}'; allowed keys in '{key}': {', '.join(SCHEMA[key])}")
             cfg[key][sub] = _coerce(f"{source}: {key}.{sub}", SCHEMA[key][sub], v)
     _cross_checks(cfg, source)
+    if raw.get("faults") is not None:
+        from ltv_plant.faults import FaultSpecError, parse_faults
+
+        try:
+            specs = parse_faults(raw["faults"], "faults", cfg["mission"]["kind"])
+        except FaultSpecError as exc:
+            raise ScenarioError(f"{source}: {exc}") from None
+        cfg["faults"] = [f.describe() for f in specs]
     return cfg
 
 
@@ -273,9 +285,42 @@ def load(path: str | Path, overrides: dict | None = None) -> dict:
     return cfg
 
 
+def _merge_fault_items(base, items: dict):
+    """``--set faults.I.KEY=V`` (``items`` = {"I.KEY": V, ...}) into the list of faults ``base``."""
+    faults = copy.deepcopy(base) if isinstance(base, list) else []
+    for path, v in items.items():
+        head, _, rest = str(path).partition(".")
+        try:
+            i = int(head)
+        except ValueError:
+            raise ScenarioError(f"--set faults.{path}: expected faults.INDEX.KEY=VALUE (e.g. faults.0.fraction=0.2) "
+                                f"or faults=[...]") from None
+        if not 0 <= i <= len(faults):
+            raise ScenarioError(f"--set faults.{path}: index {i} out of range; the scenario has {len(faults)} "
+                                f"fault(s) (use {len(faults)} to append)")
+        if i == len(faults):
+            faults.append({})
+        if not isinstance(faults[i], dict):
+            raise ScenarioError(f"--set faults.{path}: faults[{i}] is not a mapping")
+        if not rest:
+            faults[i] = v
+            continue
+        node = faults[i]
+        keys = rest.split(".")
+        for key in keys[:-1]:
+            node = node.setdefault(key, {})
+            if not isinstance(node, dict):
+                raise ScenarioError(f"--set faults.{path}: faults[{i}].{key} is not a mapping")
+        node[keys[-1]] = v
+    return faults
+
+
 def merge(base: dict, extra: dict) -> dict:
     out = copy.deepcopy(base) if isinstance(base, dict) else {}
     for k, v in extra.items():
+        if k == "faults" and isinstance(v, dict):
+            out[k] = _merge_fault_items(out.get(k), v)
+            continue
         if isinstance(v, dict) and isinstance(out.get(k), dict):
             out[k] = merge(out[k], v)
         else:

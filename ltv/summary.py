@@ -77,6 +77,7 @@ def summarise(cfg: dict, system: System, result: FlightResult, engine: str, seed
         "sim_time_s": result.sim_time_s,
         "wall_time_s": result.wall_time_s,
         "real_time_factor": result.sim_time_s / result.wall_time_s if result.wall_time_s > 0 else None,
+        "faults": result.faults or [],
         "dispersion": {"cd": system.dispersion.cd, "focus": system.dispersion.focus,
                        "mass": system.dispersion.mass, "inertia": system.dispersion.inertia},
     }

@@ -13,6 +13,8 @@ L is the steady-state Kalman gain of the double integrator for a process
 (acceleration) noise density ``accel_noise_mps2`` and a measurement noise of
 standard deviation ``position_sigma_m`` (uniform noise of half-width a has
 sigma a/sqrt(3)).  Attitude and body rates are passed through as measured.
+A tick without a position (``readings.position_m`` None: a position dropout,
+docs/faults.md) runs the predict step alone.
 """
 from __future__ import annotations
 
@@ -85,6 +87,8 @@ class Navigator:
             b[1][0] * f[0] + b[1][1] * f[1] + b[1][2] * f[2] - self.gravity_mps2,
             b[2][0] * f[0] + b[2][1] * f[1] + b[2][2] * f[2],
         )
+        if pm is None:  # no position this tick (a dropout): predict with the IMU only, no update
+            return self._predict_only(state, acc, q, readings)
         ops = ops_for(pm[0])
         if not ops.is_batch and not state.initialised:
             pos, vel = tuple(pm), state.velocity
@@ -105,6 +109,16 @@ class Navigator:
             pos, vel = tuple(pos), tuple(vel)
         initialised = True if not ops.is_batch else np.ones(pm[0].shape, dtype=bool)
         new = NavState(pos, vel, acc, initialised)
+        return new, NavEstimate(pos, vel, tuple(q), tuple(readings.body_rates_radps))
+
+    def _predict_only(self, state: NavState, acc, q, readings) -> tuple[NavState, NavEstimate]:
+        """The filter's predict step alone (position message missing: docs/interface.md, faults)."""
+        t_ = self.period_s
+        pos = tuple(state.position[i] + state.velocity[i] * t_ + 0.5 * state.accel[i] * t_ * t_ for i in range(3))
+        vel = tuple(state.velocity[i] + state.accel[i] * t_ for i in range(3))
+        if not state.initialised:  # nothing to predict from yet: hold the start values
+            pos, vel = state.position, state.velocity
+        new = NavState(pos, vel, acc, state.initialised)
         return new, NavEstimate(pos, vel, tuple(q), tuple(readings.body_rates_radps))
 
     def initial_batch_state(self, members: int) -> NavState:

@@ -39,6 +39,9 @@ class Controls(NamedTuple):
     wind_x: float = 0.0  # wind velocity, local frame [m/s]
     wind_y: float = 0.0
     wind_z: float = 0.0
+    faults: object = None  # engine: the fault Activity of the tick (ltv_plant.faults); inside Plant.step:
+    #                       the active engine/TVC faults (faults.PlantFaultInputs), None when none acts
+    thrusters: tuple | None = None  # the RCS thruster states (d1..d4) behind roll_deflection (rcs_stuck faults)
 
 
 @dataclass(frozen=True)
@@ -93,6 +96,9 @@ def loads(s, u: Controls, model: PlantModel, ops):
     # Thrust and TVC, eqs. (26)-(28); no thrust once the propellant is gone.
     burning = ops.where(mass > m_dry, 1.0, 0.0)
     thrust = burning * d_t * veh.thrust_max_n
+    pf = u.faults
+    if pf is not None:  # engine faults (ltv_plant.faults): thrust loss, cut-off
+        thrust = thrust * pf.thrust_scale
     cm, sm = ops.cos(d_m), ops.sin(d_m)
     cn, sn = ops.cos(d_n), ops.sin(d_n)
     xt = thrust * cm * cn
@@ -142,9 +148,23 @@ def derivatives(s, u: Controls, model: PlantModel, ops, free=1.0):
     u_n = ops.clip(u.gimbal_n_cmd, -act.gimbal_max_rad, act.gimbal_max_rad)
     u_m = ops.clip(u.gimbal_m_cmd, -act.gimbal_max_rad, act.gimbal_max_rad)
     rate = act.gimbal_rate_max_radps
-    dd_t = (u_t - d_t) / act.tau_throttle_s
-    dd_n = ops.clip((u_n - d_n) / act.tau_gimbal_n_s, -rate, rate)
-    dd_m = ops.clip((u_m - d_m) / act.tau_gimbal_m_s, -rate, rate)
+    pf = u.faults
+    if pf is None:
+        dd_t = (u_t - d_t) / act.tau_throttle_s
+        dd_n = ops.clip((u_n - d_n) / act.tau_gimbal_n_s, -rate, rate)
+        dd_m = ops.clip((u_m - d_m) / act.tau_gimbal_m_s, -rate, rate)
+    else:  # actuator faults (ltv_plant.faults): stuck, slower throttle, slew-rate loss, bias
+        gmax = act.gimbal_max_rad
+        bn, bm = pf.gimbal_bias_rad
+        if bn != 0.0:
+            u_n = ops.clip(u.gimbal_n_cmd + bn, -gmax, gmax)
+        if bm != 0.0:
+            u_m = ops.clip(u.gimbal_m_cmd + bm, -gmax, gmax)
+        rn, rm = (rate if r is None else r for r in pf.gimbal_rate_radps)
+        tau_t = act.tau_throttle_s if pf.tau_throttle_s is None else pf.tau_throttle_s
+        dd_t = 0.0 * d_t if pf.throttle_hold else (u_t - d_t) / tau_t
+        dd_n = 0.0 * d_n if pf.gimbal_hold[0] else ops.clip((u_n - d_n) / act.tau_gimbal_n_s, -rn, rn)
+        dd_m = 0.0 * d_m if pf.gimbal_hold[1] else ops.clip((u_m - d_m) / act.tau_gimbal_m_s, -rm, rm)
     return (
         free * vx, free * vy, free * vz,  # eq. (6)
         free * ax, free * ay, free * az,  # eq. (4)

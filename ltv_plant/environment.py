@@ -102,6 +102,8 @@ from typing import Any, NamedTuple, Sequence
 
 import numpy as np
 
+from .faults import FaultSchedule, gust_velocity
+
 FOOT_M = 0.3048
 """One international foot in metres (exact)."""
 
@@ -208,6 +210,7 @@ class WindInputs(NamedTuple):
 
     altitude_m: Any  # local y [m]
     airspeed_mps: Any  # |V - W|, the vehicle's speed relative to the air [m/s]
+    faults: Any = None  # the fault Activity of the tick (ltv_plant.faults): discrete gusts
 
 
 class DrydenState(NamedTuple):
@@ -244,6 +247,7 @@ class WindBlock:
     params: WindParams = WindParams()
     period_s: float = 0.02
     name: str = "wind"
+    faults: FaultSchedule = FaultSchedule()
     _sigma_w_mps: float = field(init=False, repr=False)
     _calm: WindOutput = field(init=False, repr=False)
 
@@ -289,7 +293,19 @@ class WindBlock:
 
     # -- step -----------------------------------------------------------------------
     def step(self, t: float, state: DrydenState, inputs: WindInputs, rng: Any = None) -> tuple[DrydenState, WindOutput]:
-        """Advance one period; returns the new state and the wind of the period (LOCAL frame)."""
+        """Advance one period; returns the new state and the wind of the period (LOCAL frame).
+
+        Active discrete gusts of the fault schedule (``inputs.faults``) are added to the
+        wind after the turbulence (:func:`ltv_plant.faults.gust_velocity`)."""
+        state, out = self._step(t, state, inputs, rng)
+        if self.faults and inputs.faults is not None:
+            g = gust_velocity(self.faults, inputs.faults)
+            if g is not None:
+                v = out.velocity_local_mps
+                out = out._replace(velocity_local_mps=(v[0] + g[0], v[1] + g[1], v[2] + g[2]))
+        return state, out
+
+    def _step(self, t, state, inputs, rng):
         altitude = inputs.altitude_m
         if isinstance(altitude, np.ndarray) and altitude.ndim > 0:
             return self._step_batch(state, inputs, rng)

@@ -24,6 +24,7 @@ from typing import NamedTuple
 import numpy as np
 
 from .dynamics import IDX, N_STATE, STATE_FIELDS, Controls, PlantModel, derivatives, loads
+from .faults import FaultSchedule, apply_link, apply_rcs, link_initial_state, plant_fault_inputs
 from .integrator import rk4_step
 from .ops import SCALAR, ops_for
 from .quaternion import from_pitch
@@ -44,6 +45,7 @@ class PlantState(NamedTuple):
     landed: bool
     fuel_out_time_s: float  # nan while propellant remains
     touchdown: Touchdown | None
+    link: object = None  # faults.LinkState when the scenario has command-link faults
 
 
 class PlantOutput(NamedTuple):
@@ -87,6 +89,7 @@ class Plant:
     substeps: int = 2
     touchdown_arm_altitude_m: float = 1.0
     name: str = "plant"
+    faults: FaultSchedule = FaultSchedule()
 
     @property
     def dt_s(self) -> float:
@@ -129,6 +132,8 @@ class Plant:
         if not ops.is_batch and state.landed:
             new = state._replace(t=t + self.period_s)
             return new, self.output(new, u)
+        if self.faults and not ops.is_batch:
+            state, u = self._apply_faults(state, u)
         model, h = self.model, self.dt_s
         where, land, lor, lnot = ops.where, ops.land, ops.lor, ops.lnot
         x, on_pad, armed, landed = state.x, state.on_pad, state.armed, state.landed
@@ -168,7 +173,7 @@ class Plant:
                 xt = _interpolate(x, x_new, frac, h)
                 if not ops.is_batch:
                     td = Touchdown(tk + frac * h, xt)
-                    new = PlantState(td.time_s, xt, False, True, True, fuel_out, td)
+                    new = PlantState(td.time_s, xt, False, True, True, fuel_out, td, state.link)
                     return new, self.output(new, u)
                 t_td = where(touch, tk + frac * h, t_td)
                 x_new = tuple(where(touch, a, b) for a, b in zip(xt, x_new))
@@ -188,11 +193,34 @@ class Plant:
                 x = x_new
             tk = tk + h
         if not ops.is_batch:
-            new = PlantState(t + self.period_s, x, on_pad, armed, False, fuel_out, None)
+            new = PlantState(t + self.period_s, x, on_pad, armed, False, fuel_out, None, state.link)
             return new, self.output(new, u)
         t_new = where(landed, where(state.landed, state.t + self.period_s, t_td), t + self.period_s)
         new = PlantState(t_new, x, on_pad, armed, landed, fuel_out, Touchdown(t_td, x))
         return new, self.output(new, u)
+
+    def _apply_faults(self, state: PlantState, u: Controls) -> tuple[PlantState, Controls]:
+        """The faults inside the plant (ltv_plant.faults) for this step: the command link (delay, loss),
+        stuck RCS thrusters (eq. (33) recomputed), and the engine/TVC faults handed to the equations
+        through ``Controls.faults``; stuck-at-value actuators are set to their value."""
+        act = u.faults
+        link = state.link if state.link is not None else link_initial_state()
+        link, (th, gn, gm) = apply_link(self.faults, act, link, (u.throttle_cmd, u.gimbal_n_cmd, u.gimbal_m_cmd))
+        roll = u.roll_deflection
+        if u.thrusters is not None:
+            _, roll = apply_rcs(self.faults, act, u.thrusters, roll)
+        pfi = plant_fault_inputs(self.faults, act)
+        x = state.x
+        if pfi is not None and (pfi.throttle_set is not None or pfi.gimbal_set != (None, None)):
+            x = list(x)
+            if pfi.throttle_hold and pfi.throttle_set is not None:
+                x[IDX["throttle"]] = pfi.throttle_set
+            for j, name in ((0, "gimbal_n"), (1, "gimbal_m")):
+                if pfi.gimbal_hold[j] and pfi.gimbal_set[j] is not None:
+                    x[IDX[name]] = pfi.gimbal_set[j]
+            x = tuple(x)
+        u = Controls(th, gn, gm, roll, u.wind_x, u.wind_y, u.wind_z, pfi, u.thrusters)
+        return state._replace(x=x, link=link), u
 
 
 def _batch_size(vehicle) -> int | None:

@@ -57,6 +57,8 @@ from typing import Any, NamedTuple, Sequence
 
 import numpy as np
 
+from .faults import FaultSchedule, apply_sensors, sensor_initial_state
+
 DRAWS_PER_STEP = 12
 """Uniform numbers drawn by one step of an enabled :class:`SensorBlock`."""
 
@@ -100,12 +102,13 @@ class SensorTruth(NamedTuple):
     quaternion: Any  # (q1, q2, q3, q4), A_I of eq. (3) maps local -> body
     body_rates_radps: Any  # (p, q, r), body frame [rad/s]
     specific_force_mps2: Any  # (F + T)/m, body frame [m/s^2]
+    faults: Any = None  # the fault Activity of the tick (ltv_plant.faults), None: no fault acts
 
 
 class SensorReadings(NamedTuple):
     """Measured values (same fields and frames as :class:`SensorTruth`; quaternion of unit norm)."""
 
-    position_m: tuple
+    position_m: tuple | None  # None: no position this tick (a position_dropout fault)
     quaternion: tuple
     body_rates_radps: tuple
     specific_force_mps2: tuple
@@ -131,6 +134,7 @@ class SensorBlock:
     params: SensorParams = SensorParams()
     period_s: float = 0.02
     name: str = "sensors"
+    faults: FaultSchedule = FaultSchedule()
     _attitude_noise_rad: float = field(init=False, repr=False)
 
     def __post_init__(self):
@@ -138,11 +142,23 @@ class SensorBlock:
             raise ValueError("period_s must be positive")
         object.__setattr__(self, "_attitude_noise_rad", math.radians(self.params.attitude_noise_deg))
 
-    def initial_state(self) -> None:
-        return None
+    def initial_state(self):
+        """None; with sensor faults in the schedule, their state (ltv_plant.faults.SensorFaultState)."""
+        return sensor_initial_state() if self.faults else None
 
-    def step(self, t: float, state: None, inputs: SensorTruth, rng: Any = None) -> tuple[None, SensorReadings]:
-        """Sample the sensors once; returns (None, readings)."""
+    def step(self, t: float, state, inputs: SensorTruth, rng: Any = None, fault_rng: Any = None):
+        """Sample the sensors once; returns (state, readings).
+
+        The state is None without faults.  With a fault schedule the readings then pass
+        through the active sensor faults (:func:`ltv_plant.faults.apply_sensors`, extra
+        noise drawn from ``fault_rng``); ``inputs.faults`` is the tick's Activity."""
+        if self.faults:
+            _, readings = self._step(inputs, rng)
+            return apply_sensors(self.faults, inputs.faults, state if state is not None else sensor_initial_state(),
+                                 readings, fault_rng)
+        return self._step(inputs, rng)
+
+    def _step(self, inputs: SensorTruth, rng):
         position = inputs.position_m
         first = position[0]
         if isinstance(first, np.ndarray) and first.ndim > 0:  # (3, N) array or tuple of (N,) arrays
