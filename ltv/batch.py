@@ -180,6 +180,7 @@ class MemberResult:
     final_phase: int
     trajectory: np.ndarray  # (n, 4): TRAJECTORY_FIELDS
     error: str | None = None  # the member's numbers stopped being finite (the scalar engine raises there)
+    faults: list | None = None  # the summary's fault list (members with faults)
 
     @property
     def sim_time_s(self) -> float:
@@ -189,7 +190,7 @@ class MemberResult:
     def flight_result(self, wall_time_s: float = 0.0) -> FlightResult:
         """The scalar engine's FlightResult (empty history) for :func:`ltv.summary.summarise`."""
         return FlightResult(self.plant_state, np.zeros((0, 0)), self.max_accel_mps2, self.sim_time_s, wall_time_s,
-                            False, self.final_phase)
+                            False, self.final_phase, self.faults)
 
 
 def _member_state(ps: PlantState, i: int) -> PlantState:
@@ -211,6 +212,8 @@ def fly_batch(systems: Sequence[System], rngs: Sequence[dict], trajectory_every:
         return []
     if len(rngs) != n_total:
         raise ValueError("one generator set per member")
+    if any(s.faults for s in systems):
+        return _fly_faulted(systems, rngs, trajectory_every, progress)
     system = stack(systems)
     plant, wind, sensors, gnc, rcs = system.plant, system.wind, system.sensors, system.gnc, system.rcs
     base = plant.period_s
@@ -313,6 +316,27 @@ def _attach_trajectories(results, rows, n_total) -> None:
         if tr.shape[0] >= 2 and tr[-1, 0] == tr[-2, 0]:
             tr = tr[:-1]
         results[i].trajectory = tr
+
+
+def _fly_faulted(systems, rngs, trajectory_every, progress) -> list[MemberResult]:
+    """Members with faults fly one by one through the scalar loop (:func:`ltv.runner.fly`: the same
+    blocks in the same order, so the same bits); the faults' code paths are scalar only."""
+    from .runner import HISTORY_FIELDS, fly
+
+    cols = [HISTORY_FIELDS.index(c) for c in TRAJECTORY_FIELDS]
+    out = []
+    for i, (s, r) in enumerate(zip(systems, rngs)):
+        try:
+            res = fly(s, r, record_every=trajectory_every)
+        except (ValueError, FloatingPointError, OverflowError) as exc:  # a diverged member
+            ps = s.plant.initial_state()
+            out.append(MemberResult(ps, 0.0, 0, np.zeros((0, 4)), f"member failed: {exc}"))
+            continue
+        traj = res.history[:, cols] if res.history.size else np.zeros((0, 4))
+        out.append(MemberResult(res.plant_state, res.max_accel_mps2, int(res.final_phase), traj, None, res.faults))
+        if progress is not None:
+            progress(res.sim_time_s, len(systems) - i - 1, len(systems))
+    return out
 
 
 def build_members(cfg: dict, seeds: Sequence[int], disperse: bool = True,

@@ -12,7 +12,7 @@ import sys
 
 from ltv.ros.base import LOCKSTEP, LtvNode, TimingStats, main_for
 from ltv_gnc.navigation import NavEstimate
-from ltv_msgs_py.contract import COMMAND, STAMP_INDEX, STATUS, TRUTH, MalformedMessage
+from ltv_msgs_py.contract import COMMAND, FAULTS, STAMP_INDEX, STATUS, TRUTH, MalformedMessage
 from ltv_msgs_py.ros import array_message, checked_tick, read_array, read_imu, read_pose
 from ltv_plant.sensors import SensorReadings
 
@@ -27,7 +27,12 @@ class GncNode(LtvNode):
         self.n_gnc = self.ticks("gnc_hz")
         self.truth_fed = self.system.navigation_mode == "truth"
         self.pub = {k: self.publisher(k) for k in ("command", "status")}
-        self.inbox: dict[str, dict[int, tuple]] = {"imu": {}, "pose": {}, "truth": {}}
+        self.inbox: dict[str, dict[int, tuple]] = {"imu": {}, "pose": {}, "truth": {}, "faults": {}}
+        # with faults the plant's faults message of each tick says whether a PoseStamped is coming
+        # (docs/interface.md, "Faults: messages that do not come")
+        self.with_faults = bool(self.system.faults)
+        if self.with_faults:
+            self.subscription("faults", lambda m: self.on_input("faults", m))
         self.subscription("imu", lambda m: self.on_input("imu", m))
         self.subscription("pose", lambda m: self.on_input("pose", m))
         if self.truth_fed:
@@ -41,6 +46,9 @@ class GncNode(LtvNode):
             elif key == "pose":
                 t, pos, q = read_pose(msg)
                 value = pos
+            elif key == "faults":
+                v = read_array(FAULTS, msg)
+                t, value = v[STAMP_INDEX], FAULTS.unpack(v, "pose_published") == 1.0
             else:
                 v = read_array(TRUTH, msg)
                 t, value = v[STAMP_INDEX], NavEstimate(v[TRUTH.span("x", "z")], v[TRUTH.span("vx", "vz")],
@@ -58,14 +66,22 @@ class GncNode(LtvNode):
         if self.mode == LOCKSTEP:
             self.try_step(k)
 
+    def pose_coming(self, k: int) -> bool:
+        return not self.with_faults or self.inbox["faults"][k][1]
+
     def ready(self, k: int) -> bool:
-        return k in self.inbox["imu"] and k in self.inbox["pose"] and (not self.truth_fed or k in self.inbox["truth"])
+        if self.with_faults and k not in self.inbox["faults"]:
+            return False
+        return (k in self.inbox["imu"] and (k in self.inbox["pose"] or not self.pose_coming(k))
+                and (not self.truth_fed or k in self.inbox["truth"]))
 
     def try_step(self, k: int) -> None:
         if not self.ready(k):
             return
         t, (q, w, f) = self.inbox["imu"].pop(k)
-        _, pos = self.inbox["pose"].pop(k)
+        pos = self.inbox["pose"].pop(k)[1] if self.pose_coming(k) else None
+        if self.with_faults:
+            self.inbox["faults"].pop(k)
         truth = self.inbox["truth"].pop(k)[1] if self.truth_fed else None
         self.step(t, SensorReadings(pos, q, w, f), truth)
 

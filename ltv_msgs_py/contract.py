@@ -170,6 +170,22 @@ WIND = Layout("ltv_wind", (
     Element("turbulence_active", "1", "1 inside the turbulence layer"),
 ), "wind applied to the plant over the next step")
 
+MAX_FAULTS = 8
+"""Fault slots of the FAULTS layout (a scenario lists at most this many faults)."""
+
+FAULTS = Layout("ltv_faults", (
+    _STAMP,
+    Element("pose_published", "1", "1: the PoseStamped of this tick is published; 0: it is not coming "
+                                   "(position dropout), or this is not a sensor tick", 0.0, 1.0),
+    *(e for i in range(1, MAX_FAULTS + 1) for e in (
+        Element(f"fault_{i}_active", "1", f"1 while the scenario's fault {i} acts (faults[{i - 1}])" if i == 1 else "",
+                0.0, 1.0),
+        Element(f"fault_{i}_start_s", "s", "trigger time of the fault, -1 before it triggered" if i == 1 else ""),
+        Element(f"fault_{i}_size", "", "the fault's size parameter (docs/faults.md); a gust: its speed now; "
+                                       "-1 when not set" if i == 1 else ""),
+    )),
+), "faults of the scenario, in scenario order (unused slots 0, -1, 0); published only when the scenario has faults")
+
 MSG_IMU = "sensor_msgs/msg/Imu"
 MSG_POSE = "geometry_msgs/msg/PoseStamped"
 MSG_ARRAY = "std_msgs/msg/Float64MultiArray"
@@ -208,6 +224,7 @@ class Topic:
     layout: Layout | None = None
     frame_id: str = ""
     gnc_facing: bool = False
+    only_with_faults: bool = False  # published only when the scenario has a ``faults:`` list
 
 
 TOPICS: tuple[Topic, ...] = (
@@ -233,6 +250,11 @@ TOPICS: tuple[Topic, ...] = (
           "phase, references, trim and navigation estimate", STATUS, gnc_facing=True),
     Topic("thrusters", NAMESPACE + "/rcs/thrusters", MSG_ARRAY, "rcs", ("plant", "recorder"), "rcs rate",
           "RCS thruster on/off states", THRUSTERS),
+    Topic("faults", NAMESPACE + "/faults/active", MSG_ARRAY, "plant", ("sensors", "gnc", "recorder"),
+          "plant rate, only in scenarios with faults",
+          "which faults act at this tick, when they triggered and their size; published before the tick's truth. "
+          "The tick's sensor messages follow it; `pose_published` = 0 says the PoseStamped of the tick is not "
+          "coming (see Faults below)", FAULTS, gnc_facing=True, only_with_faults=True),
     Topic("ready", NAMESPACE + "/sync/ready", MSG_STRING, "every node", ("plant",), "every 0.2 s until the flight starts",
           "readiness: `data` = the node's role (`gnc` for a GNC); sent once all the node's publishers and subscriptions "
           "are matched, so that no first message is lost to late discovery", gnc_facing=True),

@@ -126,6 +126,34 @@ still answers its tick.
 - The gimbal commands must also stay within the scenario's
   `actuators.gimbal_max_deg` (10 deg by default).
 
+## Faults: messages that do not come
+
+A scenario may inject faults (`faults:`, see `docs/faults.md`).  Only then the
+plant publishes `{faults}` (layout below) on **every plant tick**, before that
+tick's truth; a run without faults has no such message and nothing below
+applies.  The resolved scenario in `LTV_SCENARIO` tells which case a run is
+(its `faults` list is empty or not).  A position dropout removes the tick's
+PoseStamped from `{pose}`: no message is sent (and none is recorded).  So that
+a lockstep GNC never waits for it, in a scenario with faults a GNC must:
+
+1. subscribe to `{faults}` too (same QoS) and announce readiness only when
+   that subscription is matched as well;
+2. for each GNC tick k, wait for the Imu of tick k **and** the faults message
+   of tick k (same `stamp_s`); then, if its `pose_published` is 1, wait for
+   the PoseStamped of tick k too; if it is 0, no PoseStamped of tick k will
+   ever come: answer the tick without it (e.g. predict with the IMU alone, as
+   the built-in GNC's navigation does).
+
+The Imu is never removed (sensor faults change its values, not its
+presence).  The faults message of a tick is the authority: a GNC that follows
+these two rules receives everything it waits for, in any arrival order.  A
+command-link fault (`command_delay`, `command_loss`) removes no message either:
+the GNC answers every tick as usual and the plant applies a delayed or held
+engine and gimbal command (the roll signal to the RCS driver is not affected).
+Phase-triggered faults follow the phase that the GNC reports in
+`{status}`: with the built-in GNC the plant waits for that message too; an
+external GNC that does not publish it never triggers them.
+
 ## Rates (defaults; each scenario's `rates` section may change them)
 
 | node | rate [Hz] |
@@ -142,7 +170,7 @@ def render() -> str:
     t = contract.TOPIC
     out = [HEADER.format(imu=t["imu"].name, pose=t["pose"].name, command=t["command"].name,
                          status=t["status"].name, n_cmd=len(t["command"].subscribers), ready=t["ready"].name,
-                         ready_period=contract.READY_PERIOD_S, grace=contract.EXTERNAL_GRACE_S,
+                         faults=t["faults"].name, ready_period=contract.READY_PERIOD_S, grace=contract.EXTERNAL_GRACE_S,
                          local=contract.FRAME_LOCAL, body=contract.FRAME_BODY)]
     for node, hz in contract.DEFAULT_RATES_HZ.items():
         out.append(f"| {node} | {hz:g} |\n")

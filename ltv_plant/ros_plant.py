@@ -23,7 +23,7 @@ import time
 
 from ltv.ros.base import LOCKSTEP, LtvNode, TimingStats, main_for
 from ltv_msgs_py import contract
-from ltv_msgs_py.contract import COMMAND, STAMP_INDEX, THRUSTERS, TRUTH, WIND, MalformedMessage
+from ltv_msgs_py.contract import COMMAND, FAULTS, STAMP_INDEX, STATUS, THRUSTERS, TRUTH, WIND, MalformedMessage
 from ltv_msgs_py.ros import array_message, clock_message, pose_message, qos_profile, checked_tick, read_array, tick_of, topic_class
 from ltv_plant.dynamics import IDX, Controls
 
@@ -31,6 +31,8 @@ INPUT_LAYOUTS = {"wind": WIND, "command": COMMAND, "thrusters": THRUSTERS}
 EXTERNAL_GRACE_S = contract.EXTERNAL_GRACE_S
 COMMAND_FIELDS = ("throttle_cmd", "gimbal_n_cmd", "gimbal_m_cmd")
 WIND_SPAN = WIND.span("wind_x", "wind_z")
+THRUSTER_SPAN = THRUSTERS.span("thruster_1", "thruster_4")
+PHASE = STATUS.index("phase")
 
 
 class PlantNode(LtvNode):
@@ -53,10 +55,24 @@ class PlantNode(LtvNode):
         self.pub["clock"] = self.publisher("clock", expect=len(contract.TOPIC["clock"].subscribers)
                                            - (self.mode != LOCKSTEP))
         self.pub["truth"] = self.publisher("truth", expect=len(contract.TOPIC["truth"].subscribers) + truth_fed)
-        self.inbox: dict[str, dict[int, tuple]] = {k: {} for k in INPUT_LAYOUTS}
-        self.latest: dict[str, tuple | None] = {k: None for k in INPUT_LAYOUTS}
-        for key in INPUT_LAYOUTS:
-            self.subscription(key, lambda msg, key=key: self.on_input(key, msg))
+        # faults (ltv_plant.faults): the plant steps the schedule and publishes the activity of each tick
+        self.schedule = self.system.faults
+        self.inputs = dict(INPUT_LAYOUTS)
+        self.wait_status = False
+        if self.schedule:
+            self.pub["faults"] = self.publisher("faults", expect=len(contract.TOPIC["faults"].subscribers)
+                                                - (self.gnc_kind != "builtin"))
+            if self.schedule.needs_phase:
+                self.inputs["status"] = STATUS
+                self.wait_status = self.gnc_kind == "builtin"
+        self.fs = self.schedule.initial_state() if self.schedule else None
+        self.act = None
+        self.phase = 0
+        self.inbox: dict[str, dict[int, tuple]] = {k: {} for k in self.inputs}
+        self.latest: dict[str, tuple | None] = {k: None for k in self.inputs}
+        for key in self.inputs:
+            self.subscription(key, lambda msg, key=key: self.on_input(key, msg),
+                              expect=0 if key == "status" and not self.wait_status else 1)
         self.ready_nodes: set[str] = set()
         self.create_subscription(topic_class("ready"), contract.TOPIC["ready"].name,
                                  lambda msg: self.ready_nodes.add(msg.data), qos_profile(contract.QOS_READY))
@@ -78,8 +94,8 @@ class PlantNode(LtvNode):
     # -- inputs --------------------------------------------------------------
     def on_input(self, key: str, msg) -> None:
         try:
-            values = read_array(INPUT_LAYOUTS[key], msg, self.ranges.get(key))
-            k = checked_tick(values[STAMP_INDEX], self.base_period, INPUT_LAYOUTS[key].name)
+            values = read_array(self.inputs[key], msg, self.ranges.get(key))
+            k = checked_tick(values[STAMP_INDEX], self.base_period, self.inputs[key].name)
         except MalformedMessage as exc:
             self.reject(key, exc)
             if self.mode == LOCKSTEP:  # a rejected answer still answers the tick: hold the last valid value
@@ -101,6 +117,12 @@ class PlantNode(LtvNode):
         t = self.k * self.base_period
         out = self.out
         td = out.touchdown
+        if self.schedule:
+            self.fs, self.act = self.schedule.step(self.k, self.fs, out.x[1], self.phase)
+            due = self.k % self.n_sens == 0
+            self.pub["faults"].publish(array_message(FAULTS, (
+                t, 1.0 if due and self.schedule.pose_published(self.act) else 0.0,
+                *self.schedule.values(self.act, t))))
         self.pub["clock"].publish(clock_message(t))
         self.pub["truth"].publish(array_message(TRUTH, (
             t, *out.x, *out.specific_force_body, *out.accel_local, out.thrust_n,
@@ -112,13 +134,19 @@ class PlantNode(LtvNode):
             if v is not None:
                 self.latest[key] = v
         cmd, thr, wind = self.latest["command"], self.latest["thrusters"], self.latest["wind"]
+        if self.schedule and self.latest.get("status") is not None:
+            self.phase = int(self.latest["status"][PHASE])
         if self.failsafe_at is not None:
             throttle = gn = gm = roll = 0.0
         else:
             throttle, gn, gm = COMMAND.unpack(cmd, *COMMAND_FIELDS) if cmd else (self.controls.throttle_cmd, 0.0, 0.0)
             roll = THRUSTERS.unpack(thr, "roll_deflection") if thr else 0.0
         w = wind[WIND_SPAN] if wind else (0.0, 0.0, 0.0)
-        self.controls = Controls(throttle, gn, gm, roll, *w)
+        if self.schedule:
+            thrusters = tuple(thr[THRUSTER_SPAN]) if thr and self.failsafe_at is None else (0.0, 0.0, 0.0, 0.0)
+            self.controls = Controls(throttle, gn, gm, roll, *w, self.act, thrusters)
+        else:
+            self.controls = Controls(throttle, gn, gm, roll, *w)
 
     def step_plant(self) -> bool:
         """Advance one tick; False when the flight is over."""
@@ -141,6 +169,8 @@ class PlantNode(LtvNode):
         if self.failsafe_at is None:
             if self.k % self.n_gnc == 0:
                 need.append("command")
+                if self.wait_status:
+                    need.append("status")
             if self.k % self.n_rcs == 0:
                 need.append("thrusters")
         return need
@@ -267,6 +297,7 @@ class PlantNode(LtvNode):
             "fuel_out_time_s": None if math.isnan(ps.fuel_out_time_s) else ps.fuel_out_time_s,
             "touchdown": None if td is None else {"time_s": td.time_s, "state": list(td.state)},
             "max_accel_mps2": self.max_acc,
+            "faults": self.schedule.report(self.fs.onset, self.k) if self.schedule else None,
             "failsafe_at_s": self.failsafe_at,
             "abort_reason": self.abort_reason,
             "completed": self.done,

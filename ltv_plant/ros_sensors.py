@@ -14,14 +14,16 @@ import sys
 
 from ltv.ros.base import LOCKSTEP, LtvNode, TimingStats, main_for
 from ltv_msgs_py import contract
-from ltv_msgs_py.contract import TRUTH, WIND, MalformedMessage
+from ltv_msgs_py.contract import FAULTS, TRUTH, WIND, MalformedMessage
 from ltv_msgs_py.ros import array_message, imu_message, pose_message, read_array, tick_of
 from ltv_plant.environment import WindInputs
+from ltv_plant.faults import activity_from_values
 from ltv_plant.sensors import SensorTruth
 
 STATE = TRUTH.span("x", "gimbal_m")
 SPECIFIC_FORCE = TRUTH.span("specific_force_x", "specific_force_z")
 STAMP = TRUTH.index("stamp_s")
+FAULT_SLOTS = slice(FAULTS.index("fault_1_active"), FAULTS.size)
 
 
 class SensorsNode(LtvNode):
@@ -41,6 +43,14 @@ class SensorsNode(LtvNode):
             self.pub[key] = self.publisher(key, expect=len(contract.TOPIC[key].subscribers) - 1 + gnc_reads)
         self.subscription("truth", self.on_truth)
         self.latest = None
+        # faults (ltv_plant.faults): the plant's faults message of the tick says which act
+        self.schedule = self.system.faults
+        self.sensor_state = self.sensors.initial_state()
+        self.truth_box: dict[int, tuple] = {}
+        self.fault_box: dict[int, tuple] = {}
+        self.latest_faults = None
+        if self.schedule:
+            self.subscription("faults", self.on_faults)
 
     def on_truth(self, msg) -> None:
         try:
@@ -51,24 +61,55 @@ class SensorsNode(LtvNode):
         if self.mode == LOCKSTEP:
             k = tick_of(values[STAMP], self.base_period)
             if k % self.n_sens == 0:
-                self.sample(values)
+                if self.schedule:
+                    self.truth_box[k] = values
+                    self.drain(k)
+                else:
+                    self.sample(values)
         else:
             self.latest = values
 
-    def sample(self, values) -> None:
+    def on_faults(self, msg) -> None:
+        try:
+            values = read_array(FAULTS, msg)
+        except MalformedMessage as exc:
+            self.reject("faults", exc)
+            return
+        k = tick_of(values[STAMP], self.base_period)
+        if self.mode != LOCKSTEP:
+            self.latest_faults = (k, values)
+        elif k % self.n_sens == 0:
+            self.fault_box[k] = values
+            self.drain(k)
+
+    def drain(self, k: int) -> None:
+        """Sample tick k once both its truth and its faults message are in (lockstep with faults)."""
+        if k in self.truth_box and k in self.fault_box:
+            self.sample(self.truth_box.pop(k), self.fault_box.pop(k))
+
+    def sample(self, values, fault_values=None) -> None:
         t = values[STAMP]
         x = values[STATE]
         sf = values[SPECIFIC_FORCE]
+        act = None
+        if self.schedule:
+            if fault_values is None and self.latest_faults is not None:  # real time: the latest faults message
+                fault_values = self.latest_faults[1]
+            if fault_values is not None:
+                act = activity_from_values(self.schedule, tick_of(values[STAMP], self.base_period),
+                                           fault_values[FAULT_SLOTS])
         w = self.wind_applied
         vrx, vry, vrz = x[3] - w[0], x[4] - w[1], x[5] - w[2]
         self.wind_state, wind_out = self.wind_block.step(
-            t, self.wind_state, WindInputs(x[1], math.sqrt(vrx * vrx + vry * vry + vrz * vrz)), self.rngs["wind"])
-        _, readings = self.sensors.step(t, None, SensorTruth(x[0:3], x[6:10], x[10:13], sf), self.rngs["sensors"])
+            t, self.wind_state, WindInputs(x[1], math.sqrt(vrx * vrx + vry * vry + vrz * vrz), act), self.rngs["wind"])
+        self.sensor_state, readings = self.sensors.step(t, self.sensor_state, SensorTruth(x[0:3], x[6:10], x[10:13], sf, act),
+                                                        self.rngs["sensors"], self.rngs["faults"])
         self.wind_applied = wind_out.velocity_local_mps
         self.pub["wind"].publish(array_message(WIND, (t, *self.wind_applied, 1.0 if wind_out.turbulence_active else 0.0)))
         self.pub["imu"].publish(imu_message(t, readings.quaternion, readings.body_rates_radps,
                                             readings.specific_force_mps2))
-        self.pub["pose"].publish(pose_message(t, readings.position_m, readings.quaternion))
+        if readings.position_m is not None:  # None: a position dropout, the tick has no PoseStamped
+            self.pub["pose"].publish(pose_message(t, readings.position_m, readings.quaternion))
 
     def run(self, executor, stop) -> None:
         self.become_ready()

@@ -22,7 +22,7 @@ def plant_result_to_flight(node: dict) -> FlightResult:
                     math.nan if fuel is None else fuel,
                     None if td is None else Touchdown(td["time_s"], tuple(td["state"])))
     return FlightResult(ps, np.zeros((0, 0)), node["max_accel_mps2"], td["time_s"] if td else node["t"],
-                        node["wall_time_s"], bool(node.get("interrupted")))
+                        node["wall_time_s"], bool(node.get("interrupted")), faults=node.get("faults"))
 
 
 def summarise_graph(cfg: dict, seed: int, graph: GraphResult, mode: str, gnc: str, disperse: bool) -> dict:

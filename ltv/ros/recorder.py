@@ -62,7 +62,10 @@ class RecorderNode(LtvNode):
         q = contract.QOS_LOCKSTEP
         self.counts: dict[str, int] = {}
         self.last_rx = time.monotonic()
+        with_faults = bool(self.system.faults)
         for topic in contract.DATA_TOPICS:
+            if topic.only_with_faults and not with_faults:
+                continue
             self.writer.add_channel(topic.name, topic.type, qos_profiles_yaml(q.reliability, q.durability,
                                                                               q.history, q.depth))
             cls = message_class(topic.type)
