@@ -18,10 +18,11 @@ from ltv_plant.sensors import SensorBlock, SensorParams
 from ltv_plant.vehicle import ActuatorParams, VehicleParams
 from ltv_rcs.pwpf import PwpfModulator, PwpfParams
 
-STREAMS = ("dispersion", "sensors", "wind", "faults")
+STREAMS = ("dispersion", "sensors", "wind", "faults", "fault_draw")
 """Independent random streams of a run, spawned in this order from the run's seed (``SeedSequence.spawn``
 gives child i the same numbers whatever the number of children, so adding ``faults`` last left the
-other streams unchanged; only the ``*_noise`` faults draw from it)."""
+other streams unchanged; only the ``*_noise`` faults draw from it; ``fault_draw`` gives a campaign
+member its faults from the scenario's ``fault_draws``)."""
 
 
 def generators(seed: int) -> dict[str, np.random.Generator]:
@@ -106,7 +107,7 @@ def build(cfg: dict, seed: int | None = None, disperse: bool = False) -> tuple[S
     )
     r = cfg["rates"]
     period = 1.0 / r["plant_hz"]
-    faults = fault_schedule(cfg)
+    faults = fault_schedule(cfg, rngs["fault_draw"] if disperse else None)
     ic = cfg["initial"]
     run = cfg["run"]
     plant = Plant(replace(nominal, vehicle=true_vehicle),
@@ -135,7 +136,13 @@ def build(cfg: dict, seed: int | None = None, disperse: bool = False) -> tuple[S
     return system, rngs
 
 
-def fault_schedule(cfg: dict) -> FaultSchedule:
-    """The scenario's ``faults:`` (already validated) as a schedule on the plant tick."""
-    specs = parse_faults(cfg.get("faults") or [], "faults", cfg["mission"]["kind"])
+def fault_schedule(cfg: dict, draw_rng=None) -> FaultSchedule:
+    """The scenario's ``faults:`` (already validated) as a schedule on the plant tick; with ``draw_rng``
+    (a dispersed run: campaign members, ``ltv run --disperse``) plus the faults drawn from ``fault_draws``."""
+    raw = list(cfg.get("faults") or [])
+    if draw_rng is not None and cfg.get("fault_draws"):
+        from ltv_plant.faults import draw_faults
+
+        raw += draw_faults(cfg["fault_draws"], draw_rng)
+    specs = parse_faults(raw, "faults", cfg["mission"]["kind"])
     return FaultSchedule(specs, 1.0 / cfg["rates"]["plant_hz"])

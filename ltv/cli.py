@@ -16,14 +16,14 @@ import sys
 from .commands.common import EXIT_BAD_INPUT, EXIT_INTERRUPTED
 from .scenario import ScenarioError
 
-COMMANDS = ("run", "trim", "linearize", "figures", "replay", "report", "mc", "envelope")
+COMMANDS = ("run", "trim", "linearize", "figures", "replay", "report", "mc", "envelope", "fault-sweep")
 
 
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="ltv", description="Launcher Testing Vehicle software-in-the-loop simulator")
     sub = p.add_subparsers(dest="command", required=True)
     for name in COMMANDS:
-        importlib.import_module(f"ltv.commands.{name}").add_parser(sub)
+        importlib.import_module(f"ltv.commands.{name.replace('-', '_')}").add_parser(sub)
     return p
 
 

@@ -58,7 +58,7 @@ PROGRESS_TOPIC = "ltv-mc-progress"
 ROW_FIELDS = (
     "member", "seed", "status", "T_s", "V_mps", "X_m", "Z_m", "landing_error_m", "max_accel_mps2",
     "vertical_speed_mps", "horizontal_speed_mps", "fuel_used_kg", "sim_time_s",
-    "disp_cd", "disp_focus", "disp_mass", "disp_inertia",
+    "disp_cd", "disp_focus", "disp_mass", "disp_inertia", "faults",
 )
 """Columns of ``members.csv``: T, V, X, Z are the touchdown time, speed, x and z (empty when no touchdown)."""
 
@@ -151,7 +151,23 @@ def _row_from_summary(s: dict, member: int) -> dict:
         "sim_time_s": num(s.get("sim_time_s")),
         "disp_cd": num(d.get("cd")), "disp_focus": num(d.get("focus")), "disp_mass": num(d.get("mass")),
         "disp_inertia": num(d.get("inertia")),
+        "faults": fault_cell(s.get("faults") or []),
     }
+
+
+def fault_cell(faults: list) -> str:
+    """The members.csv cell of a member's faults: ``kind(size)@trigger+start`` joined by ``;``."""
+    from ltv_plant.faults import KINDS
+
+    parts = []
+    for f in faults:
+        size_key = KINDS[f["kind"]][2]
+        size = f.get(size_key) if size_key else None
+        trig = ",".join(f"{k}={v}" for k, v in f["trigger"].items())
+        start = f.get("start_s")
+        parts.append(f"{f['kind']}({'' if size is None else size})@{trig}"
+                     + (f"+{start:g}s" if start is not None else "(never)"))
+    return ";".join(parts)
 
 
 def _error_row(row: dict, message: str) -> dict:

@@ -94,8 +94,8 @@ def fly(system: System, rngs: dict, progress: Callable | None = None, record_eve
                 ws, wind_out = wind.step(t, ws, WindInputs(x[1], math.sqrt(vrx * vrx + vry * vry + vrz * vrz), act),
                                          rng_wind)
             if k % n_sens == 0:
-                ss, readings = sensors.step(t, ss, SensorTruth(x[0:3], x[6:10], x[10:13], out.specific_force_body, act),
-                                            rng_sens, rng_faults)
+                ss, readings = sensors.step(t, ss, SensorTruth(x[0:3], x[6:10], x[10:13], out.specific_force_body),
+                                            rng_sens, rng_faults, faults=act)
             if k % n_gnc == 0:
                 gs, gnc_out = gnc.step(t, gs, readings, truth=truth_estimate(x) if truth_fed else None)
                 cmd, est = gnc_out.command, gnc_out.estimate

@@ -162,7 +162,7 @@ SCHEMA: dict[str, dict[str, Field]] = {
     },
 }
 
-TOP_KEYS = ("name", "description", *SCHEMA, "faults")
+TOP_KEYS = ("name", "description", *SCHEMA, "faults", "fault_draws")
 """``faults``: a list of fault specifications (ltv_plant/faults.py, docs/faults.md), validated there."""
 
 
@@ -213,10 +213,11 @@ def validate(raw: Any, source: str = "scenario") -> dict:
     cfg["name"] = Path(source).stem
     cfg["description"] = ""
     cfg["faults"] = []
+    cfg["fault_draws"] = []
     for key, value in raw.items():
         if key not in TOP_KEYS:
             raise ScenarioError(f"{source}: unknown key '{key}'; allowed top-level keys: {', '.join(TOP_KEYS)}")
-        if key == "faults":
+        if key in ("faults", "fault_draws"):
             continue
         if key in ("name", "description"):
             if not isinstance(value, str):
@@ -241,6 +242,16 @@ def validate(raw: Any, source: str = "scenario") -> dict:
         except FaultSpecError as exc:
             raise ScenarioError(f"{source}: {exc}") from None
         cfg["faults"] = [f.describe() for f in specs]
+    if raw.get("fault_draws") is not None:
+        from ltv_plant.faults import FaultSpecError, validate_draws
+
+        try:
+            cfg["fault_draws"] = validate_draws(raw["fault_draws"], "fault_draws", cfg["mission"]["kind"])
+        except FaultSpecError as exc:
+            raise ScenarioError(f"{source}: {exc}") from None
+        n = len(cfg["faults"]) + len(cfg["fault_draws"])
+        if n > 8:
+            raise ScenarioError(f"{source}: fault_draws: {n} faults with faults:; allowed at most 8 in all")
     return cfg
 
 

@@ -134,6 +134,8 @@ class Plant:
             return new, self.output(new, u)
         if self.faults and not ops.is_batch:
             state, u = self._apply_faults(state, u)
+        elif u.faults is not None:  # an Activity for a plant without faults
+            u = u._replace(faults=None)
         model, h = self.model, self.dt_s
         where, land, lor, lnot = ops.where, ops.land, ops.lor, ops.lnot
         x, on_pad, armed, landed = state.x, state.on_pad, state.armed, state.landed

@@ -102,8 +102,8 @@ class SensorsNode(LtvNode):
         vrx, vry, vrz = x[3] - w[0], x[4] - w[1], x[5] - w[2]
         self.wind_state, wind_out = self.wind_block.step(
             t, self.wind_state, WindInputs(x[1], math.sqrt(vrx * vrx + vry * vry + vrz * vrz), act), self.rngs["wind"])
-        self.sensor_state, readings = self.sensors.step(t, self.sensor_state, SensorTruth(x[0:3], x[6:10], x[10:13], sf, act),
-                                                        self.rngs["sensors"], self.rngs["faults"])
+        self.sensor_state, readings = self.sensors.step(t, self.sensor_state, SensorTruth(x[0:3], x[6:10], x[10:13], sf),
+                                                        self.rngs["sensors"], self.rngs["faults"], faults=act)
         self.wind_applied = wind_out.velocity_local_mps
         self.pub["wind"].publish(array_message(WIND, (t, *self.wind_applied, 1.0 if wind_out.turbulence_active else 0.0)))
         self.pub["imu"].publish(imu_message(t, readings.quaternion, readings.body_rates_radps,

@@ -102,7 +102,6 @@ class SensorTruth(NamedTuple):
     quaternion: Any  # (q1, q2, q3, q4), A_I of eq. (3) maps local -> body
     body_rates_radps: Any  # (p, q, r), body frame [rad/s]
     specific_force_mps2: Any  # (F + T)/m, body frame [m/s^2]
-    faults: Any = None  # the fault Activity of the tick (ltv_plant.faults), None: no fault acts
 
 
 class SensorReadings(NamedTuple):
@@ -146,15 +145,15 @@ class SensorBlock:
         """None; with sensor faults in the schedule, their state (ltv_plant.faults.SensorFaultState)."""
         return sensor_initial_state() if self.faults else None
 
-    def step(self, t: float, state, inputs: SensorTruth, rng: Any = None, fault_rng: Any = None):
+    def step(self, t: float, state, inputs: SensorTruth, rng: Any = None, fault_rng: Any = None, faults=None):
         """Sample the sensors once; returns (state, readings).
 
         The state is None without faults.  With a fault schedule the readings then pass
         through the active sensor faults (:func:`ltv_plant.faults.apply_sensors`, extra
-        noise drawn from ``fault_rng``); ``inputs.faults`` is the tick's Activity."""
+        noise drawn from ``fault_rng``); ``faults`` is the tick's Activity (None: no fault acts)."""
         if self.faults:
             _, readings = self._step(inputs, rng)
-            return apply_sensors(self.faults, inputs.faults, state if state is not None else sensor_initial_state(),
+            return apply_sensors(self.faults, faults, state if state is not None else sensor_initial_state(),
                                  readings, fault_rng)
         return self._step(inputs, rng)
 

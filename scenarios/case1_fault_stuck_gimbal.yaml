@@ -1,7 +1,8 @@
 # Case 1 with the pitch-channel gimbal (delta_n) stuck where it is for 2 s at t = 20 s
-# (ascent at 10 m/s); the command keeps moving, the gimbal state does not (docs/faults.md).
+# (ascent at 10 m/s), sensor noise on: the command keeps moving, the gimbal state does not
+# (docs/faults.md).
 name: case1_fault_stuck_gimbal
-description: "Case 1, gimbal n stuck for 2 s in the ascent"
+description: "Case 1 with sensor noise, gimbal n stuck for 2 s in the ascent"
 mission:
   kind: vertical
   speed_mps: 10.0
@@ -9,7 +10,7 @@ mission:
   vertical_reference_accel_mps2: 5.0
   braking_altitude_m: 5.0
 sensors:
-  enabled: false
+  enabled: true
 faults:
   - kind: gimbal_stuck
     axis: n
