@@ -447,3 +447,54 @@ def test_faulted_case1_is_bit_identical_in_every_engine_and_a_dropout_removes_ex
     missing = sorted({t for t, _ in rec.topic(imu)} - pose_t)
     start = a["faults"][0]["start_s"]
     assert missing == [round((start + k * DT) * 1e9) for k in range(50)]
+
+
+# ----------------------------------------------------------------------------- campaigns and the sweep
+
+SHORT = {"mission": {"altitude_m": 40.0, "speed_mps": 5.0}}
+
+
+def test_campaign_draws_faults_from_the_stated_distributions(tmp_path):
+    from ltv import montecarlo as mc
+
+    draws = [{"kind": "thrust_loss", "probability": 0.5, "fraction": {"uniform": [0.05, 0.15]},
+              "trigger": {"phase": {"choice": ["ascent", "descent"]}}},
+             {"kind": "gust", "speed_mps": {"uniform": [1.0, 2.0]}, "duration_s": 2.0,
+              "trigger": {"time_s": {"uniform": [2.0, 6.0]}}}]
+    plain = load(SCEN / "case1.yaml", SHORT)
+    cfg = load(SCEN / "case1.yaml", {**SHORT, "fault_draws": draws})
+    runs = 8
+    summary = mc.run_campaign(cfg, runs, 3, tmp_path / "mc", progress=False, plots=False, print_table=False)
+    base = mc.run_campaign(plain, runs, 3, tmp_path / "mc0", progress=False, plots=False, print_table=False)
+    rows = mc.read_rows(tmp_path / "mc" / "members.csv")
+    rows0 = mc.read_rows(tmp_path / "mc0" / "members.csv")
+    kinds = [r["faults"] for r in rows]
+    assert sum("thrust_loss" in k for k in kinds) not in (0, runs)  # probability 0.5 over 8 members
+    assert all("gust" in k for k in kinds)
+    for i, (r, r0) in enumerate(zip(rows, rows0)):
+        assert r["disp_mass"] == r0["disp_mass"] and r["disp_cd"] == r0["disp_cd"]  # other streams unchanged
+        system, _ = build(cfg, mc.member_seed(3, i), disperse=True)  # member i alone: the same faults
+        specs = system.faults.faults
+        gust = [f for f in specs if f.kind == "gust"][0]
+        assert 1.0 <= gust.p("speed_mps") <= 2.0 and 2.0 <= gust.trigger.time_s <= 6.0
+        for f in specs:
+            if f.kind == "thrust_loss":
+                assert 0.05 <= f.p("fraction") <= 0.15 and f.trigger.phase in (0, 2)
+        assert len(specs) == r["faults"].count(";") + 1
+    assert summary["runs"] == runs and base["runs"] == runs
+    with pytest.raises(ScenarioError, match=r"fault_draws\[0\].fraction"):
+        load(SCEN / "case1.yaml", {"fault_draws": [{"kind": "thrust_loss", "fraction": {"uniform": [0.5, 1.5]},
+                                                    "trigger": {"time_s": 1}}]})
+
+
+def test_fault_sweep_finds_the_largest_survived_fault(tmp_path):
+    """A thrust loss of 95 % leaves 60 N < m g: no descent can be braked.  None survives it; 0 % does."""
+    from ltv import fault_sweep as fs
+
+    cfg = load(SCEN / "case1.yaml", SHORT)
+    r = fs.run_sweep(cfg, tmp_path / "sweep", "thrust_loss", "fraction", [0.0, 0.95], ["descent"])
+    assert r["table"]["descent"] == {"largest_survived": 0.0, "first_failure": 0.95, "survived": [0.0]}
+    assert (tmp_path / "sweep" / "sweep.png").stat().st_size > 0
+    assert json.loads((tmp_path / "sweep" / "sweep.json").read_text())["flights"] == 2
+    with pytest.raises(ScenarioError, match="--param"):
+        fs.check(cfg, "thrust_loss", "speed", [0.1], ["descent"], {})
