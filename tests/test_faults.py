@@ -21,9 +21,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from ltv.build import build
-from ltv.runner import HISTORY_FIELDS, fly
-from ltv.scenario import ScenarioError, load, validate
+from ltv_assembly.build import build
+from ltv_engines.inprocess import HISTORY_FIELDS, fly
+from ltv_assembly.scenario import ScenarioError, load, validate
 from ltv_plant.dynamics import IDX, Controls
 from ltv_plant.environment import WindBlock, WindInputs, WindParams
 from ltv_plant.faults import FaultSchedule, parse_faults
@@ -393,7 +393,7 @@ def test_cli_rejects_bad_faults_with_exit_2_and_no_run_folder(tmp_path, case_id,
 
 def test_faults_can_be_set_from_the_command_line_syntax():
     from ltv.commands.common import parse_set
-    from ltv.scenario import load as load_scenario
+    from ltv_assembly.scenario import load as load_scenario
 
     cfg = load_scenario(SCEN / "case1_fault_thrust_loss.yaml", parse_set(["faults.0.fraction=0.3",
                                                                          "faults.0.trigger={time_s: 12}"]))
@@ -424,8 +424,8 @@ def test_faulted_case1_is_bit_identical_in_every_engine_and_a_dropout_removes_ex
     """In-process, batch and ROS lockstep on case 1 with eight faults (every hosting block, every trigger
     kind); the recording lacks exactly the 50 PoseStamped messages of the dropout and the flight lands."""
     from ltv.api import fly as api_fly
-    from ltv.batch import fly_batch
-    from ltv.replay import open_recording
+    from ltv_engines.batch import fly_batch
+    from ltv_tools.replay import open_recording
     from ltv_msgs_py import contract
 
     cfg = load(SCEN / "case1.yaml", {"sensors": {"enabled": True}, "faults": ENGINE_FAULTS})
@@ -455,7 +455,7 @@ SHORT = {"mission": {"altitude_m": 40.0, "speed_mps": 5.0}}
 
 
 def test_campaign_draws_faults_from_the_stated_distributions(tmp_path):
-    from ltv import montecarlo as mc
+    from ltv_tools import montecarlo as mc
 
     draws = [{"kind": "thrust_loss", "probability": 0.5, "fraction": {"uniform": [0.05, 0.15]},
               "trigger": {"phase": {"choice": ["ascent", "descent"]}}},
@@ -489,7 +489,7 @@ def test_campaign_draws_faults_from_the_stated_distributions(tmp_path):
 
 def test_fault_sweep_finds_the_largest_survived_fault(tmp_path):
     """A thrust loss of 95 % leaves 60 N < m g: no descent can be braked.  None survives it; 0 % does."""
-    from ltv import fault_sweep as fs
+    from ltv_tools import fault_sweep as fs
 
     cfg = load(SCEN / "case1.yaml", SHORT)
     r = fs.run_sweep(cfg, tmp_path / "sweep", "thrust_loss", "fraction", [0.0, 0.95], ["descent"])

@@ -17,8 +17,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from ltv import fault_sweep as fs  # noqa: E402
-from ltv.scenario import load  # noqa: E402
+from ltv_tools import fault_sweep as fs  # noqa: E402
+from ltv_assembly.scenario import load  # noqa: E402
 
 SWEEPS = [
     ("thrust_loss", "fraction", [0.0, 0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6], {}),

@@ -1,0 +1,202 @@
+"""Render the interface contract as Markdown: ``python -m ltv_msgs_py.docs > docs/interface.md``.
+
+The document is generated from :mod:`ltv_msgs_py.contract` only, so it cannot
+drift from what the nodes do; ``tests/test_interface_doc.py`` checks that the
+committed file equals a fresh rendering.
+"""
+from __future__ import annotations
+
+import sys
+
+from . import contract
+from .contract import TOPICS
+
+HEADER = """# LTV SIL interface contract
+
+This is everything a flight software needs to replace the built-in GNC node of
+the LTV SIL graph.  It is generated from `src/2_contract/ltv_msgs_py/contract.py`
+(`python -m ltv_msgs_py.docs > docs/interface.md`); do not edit it by hand.
+
+## How a GNC plugs in
+
+1. Join the run's DDS domain: the orchestrator prints the `ROS_DOMAIN_ID`, and
+   passes it (with `ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST` and
+   `FASTRTPS_DEFAULT_PROFILES_FILE`) in the environment of a program started
+   with `ltv run SCENARIO --gnc-cmd "COMMAND"`.  The resolved scenario file
+   and the run folder are in `LTV_SCENARIO` and `LTV_RUN_DIR`.
+2. Subscribe to `{imu}` (sensor_msgs/Imu) and `{pose}`
+   (geometry_msgs/PoseStamped).  These are the only inputs of a GNC: attitude,
+   body rates, specific force and position, with the sensors' noise.
+3. For every sensor tick at your rate (`rates.gnc_hz` of the scenario; 50 Hz
+   by default), publish one `{command}` (std_msgs/Float64MultiArray, layout
+   below) whose `stamp_s` repeats the stamp of the sensor messages it
+   answers.  Optionally publish `{status}`.
+4. Use the QoS below on every topic (reliable, keep-all, volatile).
+5. Announce readiness: once your command publisher is matched with its
+   subscribers (`get_subscription_count() >= {n_cmd}`: plant, RCS driver,
+   recorder) **and** each of your subscriptions is matched with its publisher
+   (`get_publisher_count() >= 1`), publish a std_msgs/String with
+   `data: "gnc"` on `{ready}` every {ready_period:g} s until the first
+   sensor message arrives.  The plant starts the flight only when every node
+   has announced itself, so no first message is lost to late discovery.  (A
+   GNC that does not announce itself is accepted {grace:g} s after its command
+   publisher and sensor subscriptions appear in the ROS graph; the first
+   messages may then be lost.)
+
+In **lockstep** mode (the default) the plant advances only when the command
+of the tick has arrived, so a GNC may take as long as it needs per tick; if no
+valid command arrives within the watchdog time (`--gnc-timeout`, default 5 s
+of wall time) the plant applies its failsafe (engine cut, gimbals centred, RCS
+off) and the run ends with status `gnc_timeout`.  In **real time** mode
+(`--mode realtime`) every node runs on wall-clock timers and the plant uses
+the latest command; the watchdog counts simulated time.
+
+A command that violates the contract (wrong layout label, wrong length, a
+stamp that is not on a plant tick, NaN, infinity, or a value outside its
+range) is **rejected and counted** (`rejected_messages` in `summary.json`);
+the previous valid command stays applied.  In lockstep a rejected command
+still answers its tick.
+
+## Ticks, rates and pairing
+
+- The plant's period is the base tick (`rates.plant_hz`, 50 Hz by default);
+  tick k is at t_k = k / plant_hz exactly, and every stamp is on a tick
+  (compare ticks as `round(stamp * plant_hz)`; stamps are exact to the
+  nanosecond).
+- A node with rate r runs on the ticks that are multiples of plant_hz / r,
+  counted from t = 0.  The GNC's ticks are therefore k = 0, n, 2n, ... with
+  n = plant_hz / gnc_hz (the scenario guarantees whole numbers, and that the
+  sensors run on every GNC tick).
+- On each sensor tick the sensors node publishes one Imu and one PoseStamped
+  with the same stamp; they may arrive in either order.  Pair them by stamp.
+- In lockstep the next tick's sensor messages come only after your command for
+  this tick (the plant waits for it), so there is at most one tick in flight.
+
+## The flight, the ground and the end of a run
+
+- The vehicle starts at y = 0.1 m with V_y = 0.1 m/s, nose up, engine running
+  at the hover throttle (section 5.2 of the paper); the pad is y = 0.
+- Touchdown is armed once the vehicle has been above `run.touchdown_arm_altitude_m`
+  (1 m by default); an armed vehicle that reaches y = 0 has touched down (the
+  instant is interpolated inside the step) and the run ends: status `landed`
+  when the touchdown speed is at most `run.crash_speed_mps` (2 m/s), else
+  `crashed`.  Other endings: `fuel_exhausted`, `timeout` (`run.timeout_s` of
+  simulated time), `gnc_timeout` (watchdog), `aborted` (a node died or Ctrl-C).
+- The vehicle, the actuators (throttle lag 0.5 s, gimbal +-10 deg and
+  120 deg/s by default), the mission (`mission`: speeds, altitude, distance,
+  target) and the rates are in the resolved scenario file whose path is in
+  `LTV_SCENARIO` (YAML, every key present; `src/2_contract/ltv_assembly/scenario.py` documents each
+  key with its unit and range).  A GNC may read it, as a real flight software
+  would be configured with its mission, or carry its own copy.
+- At the end the orchestrator sends SIGINT to the GNC's process group: exit
+  cleanly (code 0).  Start your program with `exec` in `--gnc-cmd` (for example
+  `--gnc-cmd "exec python my_gnc.py"`) so that the signal reaches it rather
+  than an intermediate shell.  A GNC that dies during the flight ends the run
+  as `aborted`, naming it.  A GNC may write files into `LTV_RUN_DIR`.
+
+## Frames and conventions
+
+- `{local}`: the local (start) frame of the paper: origin at the pad,
+  **Y up**, X along the launch direction, Z to the right.  Not ENU.
+- `{body}`: body frame, x along the symmetry axis toward the nose.
+- Quaternions (x, y, z, w) = (q1, q2, q3, q4) of the paper: orientation of
+  `{body}` in `{local}`; A_I of eq. (3) maps local vectors to body axes.
+  Nose up (pitch 90 deg) is (0, 0, 0.70711, 0.70711).
+- Angles in radians, SI units everywhere.
+- Time: simulated seconds.  Imu and PoseStamped carry it in `header.stamp`;
+  every Float64MultiArray carries it in element 0, `stamp_s`.
+- Float64MultiArray layout: exactly one `MultiArrayDimension` whose `label`
+  is the layout label given below (layout name, a colon, then the element
+  names joined by `|`), `size` = `stride` = number of elements, and
+  `data_offset` = 0.
+
+## Commands: sign conventions
+
+- `throttle_cmd` 0..1 of the maximum thrust T0 (1200 N by default).
+- `gimbal_n_cmd` tilts the thrust in the body x-y plane: positive gives a
+  positive pitch moment N about body z (eq. (27)), which turns the nose from
+  +Y0 toward -X0.  To accelerate toward +X0, command it negative.
+- `gimbal_m_cmd` tilts the thrust toward body z: positive gives a positive
+  moment M about body y, which turns the nose toward -Z0 in vertical flight.
+- `roll_cmd` is the roll signal for the PWPF RCS driver; +-1 asks for the
+  full RCS roll moment R d (positive about body x).  The modulator saturates
+  near +-1; larger values (up to the accepted +-10) only drive it harder.
+- `/ltv/gnc/status` is optional and informative (plots, replay); it is
+  recorded but never validated or used by the plant.
+- The gimbal commands must also stay within the scenario's
+  `actuators.gimbal_max_deg` (10 deg by default).
+
+## Faults: messages that do not come
+
+A scenario may inject faults (`faults:`, see `docs/faults.md`).  Only then the
+plant publishes `{faults}` (layout below) on **every plant tick**, before that
+tick's truth; a run without faults has no such message and nothing below
+applies.  The resolved scenario in `LTV_SCENARIO` tells which case a run is
+(its `faults` list is empty or not).  A position dropout removes the tick's
+PoseStamped from `{pose}`: no message is sent (and none is recorded).  So that
+a lockstep GNC never waits for it, in a scenario with faults a GNC must:
+
+1. subscribe to `{faults}` too (same QoS) and announce readiness only when
+   that subscription is matched as well;
+2. for each GNC tick k, wait for the Imu of tick k **and** the faults message
+   of tick k (same `stamp_s`); then, if its `pose_published` is 1, wait for
+   the PoseStamped of tick k too; if it is 0, no PoseStamped of tick k will
+   ever come: answer the tick without it (e.g. predict with the IMU alone, as
+   the built-in GNC's navigation does).
+
+The Imu is never removed (sensor faults change its values, not its
+presence).  The faults message of a tick is the authority: a GNC that follows
+these two rules receives everything it waits for, in any arrival order.  A
+command-link fault (`command_delay`, `command_loss`) removes no message either:
+the GNC answers every tick as usual and the plant applies a delayed or held
+engine and gimbal command (the roll signal to the RCS driver is not affected).
+Phase-triggered faults follow the phase that the GNC reports in
+`{status}`: with the built-in GNC the plant waits for that message too; an
+external GNC that does not publish it never triggers them.
+
+## Rates (defaults; each scenario's `rates` section may change them)
+
+| node | rate [Hz] |
+|---|---|
+"""
+
+
+def qos_line() -> str:
+    q = contract.QOS_LOCKSTEP
+    return f"reliability `{q.reliability}`, durability `{q.durability}`, history `{q.history}`"
+
+
+def render() -> str:
+    t = contract.TOPIC
+    out = [HEADER.format(imu=t["imu"].name, pose=t["pose"].name, command=t["command"].name,
+                         status=t["status"].name, n_cmd=len(t["command"].subscribers), ready=t["ready"].name,
+                         faults=t["faults"].name, ready_period=contract.READY_PERIOD_S, grace=contract.EXTERNAL_GRACE_S,
+                         local=contract.FRAME_LOCAL, body=contract.FRAME_BODY)]
+    for node, hz in contract.DEFAULT_RATES_HZ.items():
+        out.append(f"| {node} | {hz:g} |\n")
+    out.append("\n## Nodes\n\n| node | role |\n|---|---|\n")
+    for node, doc in contract.NODES.items():
+        out.append(f"| {node} | {doc} |\n")
+    out.append("\n## Topics\n\nQoS of every topic: " + qos_line() + ".  (`/clock` is read by the nodes' time "
+               "sources with the standard best-effort clock QoS, which is compatible.)\n\n")
+    out.append("| topic | type | from | to | rate | frame | for a GNC |\n|---|---|---|---|---|---|---|\n")
+    for topic in TOPICS:
+        out.append(f"| `{topic.name}` | {topic.type} | {topic.publisher} | {', '.join(topic.subscribers)} | "
+                   f"{topic.rate} | {topic.frame_id or '-'} | {'yes' if topic.gnc_facing else ''} |\n")
+    out.append("\n")
+    for topic in TOPICS:
+        out.append(f"### `{topic.name}`\n\n{topic.type}: {topic.doc}.\n\n")
+        if topic.layout is not None:
+            lay = topic.layout
+            out.append(f"Layout label: `{lay.label}`\n\n{lay.doc}.\n\n" if lay.doc else
+                       f"Layout label: `{lay.label}`\n\n")
+            out.append("| index | element | unit | accepted range | meaning |\n|---|---|---|---|---|\n")
+            for i, e in enumerate(lay.elements):
+                rng = "any finite" if e.lo == float("-inf") and e.hi == float("inf") else f"[{e.lo:g}, {e.hi:g}]"
+                out.append(f"| {i} | `{e.name}` | {e.unit} | {rng} | {e.doc} |\n")
+            out.append("\n")
+    return "".join(out)
+
+
+if __name__ == "__main__":
+    sys.stdout.write(render())

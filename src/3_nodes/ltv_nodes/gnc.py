@@ -1,0 +1,111 @@
+"""ROS 2 node of the built-in GNC: a thin adapter around :class:`ltv_gnc.gnc.Gnc`.
+
+It uses only the public contract (docs/interface.md): it reads
+``/ltv/sensors/imu`` and ``/ltv/sensors/pose`` and answers each sensor tick
+where it is due with ``/ltv/gnc/command`` (and ``/ltv/gnc/status``) carrying
+the same stamp.  In ``navigation: truth`` mode it also reads the truth state,
+for comparison with the paper's truth-fed GNC.
+"""
+from __future__ import annotations
+
+import sys
+
+from ltv_nodes.runtime import LOCKSTEP, LtvNode, main_for
+from ltv_gnc.navigation import NavEstimate
+from ltv_msgs_py.contract import COMMAND, FAULTS, STAMP_INDEX, STATUS, TRUTH, MalformedMessage
+from ltv_msgs_py.ros import array_message, checked_tick, read_array, read_imu, read_pose
+from ltv_plant.sensors import SensorReadings
+
+
+class GncNode(LtvNode):
+    role = "gnc"
+
+    def __init__(self):
+        super().__init__()
+        self.gnc = self.system.gnc
+        self.realtime_period_s = self.gnc.period_s
+        self.state = self.gnc.initial_state()
+        self.n_gnc = self.ticks("gnc_hz")
+        self.truth_fed = self.system.navigation_mode == "truth"
+        self.pub = {k: self.publisher(k) for k in ("command", "status")}
+        self.inbox: dict[str, dict[int, tuple]] = {"imu": {}, "pose": {}, "truth": {}, "faults": {}}
+        # with faults the plant's faults message of each tick says whether a PoseStamped is coming
+        # (docs/interface.md, "Faults: messages that do not come")
+        self.with_faults = bool(self.system.faults)
+        if self.with_faults:
+            self.subscription("faults", lambda m: self.on_input("faults", m))
+        self.subscription("imu", lambda m: self.on_input("imu", m))
+        self.subscription("pose", lambda m: self.on_input("pose", m))
+        if self.truth_fed:
+            self.subscription("truth", lambda m: self.on_input("truth", m))
+
+    def on_input(self, key: str, msg) -> None:
+        try:
+            if key == "imu":
+                t, q, w, f = read_imu(msg)
+                value = (q, w, f)
+            elif key == "pose":
+                t, pos, q = read_pose(msg)
+                value = pos
+            elif key == "faults":
+                v = read_array(FAULTS, msg)
+                t, value = v[STAMP_INDEX], FAULTS.unpack(v, "pose_published") == 1.0
+            else:
+                v = read_array(TRUTH, msg)
+                t, value = v[STAMP_INDEX], NavEstimate(v[TRUTH.span("x", "z")], v[TRUTH.span("vx", "vz")],
+                                             v[TRUTH.span("q1", "q4")], v[TRUTH.span("p", "r")])
+            k = checked_tick(t, self.base_period, key)
+        except MalformedMessage as exc:
+            self.reject(key, exc)
+            return
+        if self.mode == LOCKSTEP and k % self.n_gnc != 0:
+            return
+        box = self.inbox[key]
+        if self.mode != LOCKSTEP:
+            box.clear()
+        box[k] = (t, value)
+        if self.mode == LOCKSTEP:
+            self.try_step(k)
+
+    def pose_coming(self, k: int) -> bool:
+        return not self.with_faults or self.inbox["faults"][k][1]
+
+    def ready(self, k: int) -> bool:
+        if self.with_faults and k not in self.inbox["faults"]:
+            return False
+        return (k in self.inbox["imu"] and (k in self.inbox["pose"] or not self.pose_coming(k))
+                and (not self.truth_fed or k in self.inbox["truth"]))
+
+    def try_step(self, k: int) -> None:
+        if not self.ready(k):
+            return
+        t, (q, w, f) = self.inbox["imu"].pop(k)
+        pos = self.inbox["pose"].pop(k)[1] if self.pose_coming(k) else None
+        if self.with_faults:
+            self.inbox["faults"].pop(k)
+        truth = self.inbox["truth"].pop(k)[1] if self.truth_fed else None
+        self.step(t, SensorReadings(pos, q, w, f), truth)
+
+    def step(self, t: float, readings: SensorReadings, truth) -> None:
+        self.state, out = self.gnc.step(t, self.state, readings, truth=truth)
+        c, e = out.command, out.estimate
+        self.pub["command"].publish(array_message(COMMAND, (t, c.throttle_cmd, c.gimbal_n_cmd, c.gimbal_m_cmd,
+                                                            c.roll_cmd)))
+        self.pub["status"].publish(array_message(STATUS, (t, c.phase, c.vxd, c.vyd, c.pitch_ref_rad, c.throttle_trim,
+                                                          c.gimbal_n_trim, *e.position, *e.velocity)))
+
+    def on_realtime_tick(self) -> None:
+        """Real time: step on the newest readings (each inbox holds only the latest message)."""
+        if self.inbox["imu"] and self.inbox["pose"] and (not self.truth_fed or self.inbox["truth"]):
+            t, (q, w, f) = next(iter(self.inbox["imu"].values()))
+            _, pos = next(iter(self.inbox["pose"].values()))
+            truth = next(iter(self.inbox["truth"].values()))[1] if self.truth_fed else None
+            self.step(t, SensorReadings(pos, q, w, f), truth)
+
+
+def main(argv=None) -> int:
+    return main_for(GncNode, argv)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,102 @@
+"""In-process engine: the blocks of :mod:`ltv_assembly.build`, composed in one loop.
+
+Order and rates within a base tick: :mod:`ltv_engines.tick` (the plant's output
+at t_k -> wind -> sensors -> GNC -> RCS -> the plant steps from t_k to t_{k+1}
+with the commands, thruster states and wind held), shared with the batch engine.
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from ltv_plant.dynamics import STATE_FIELDS
+
+from ltv_assembly.build import System
+
+from .tick import Held, Schedule, initial_controls, step_blocks, truth_estimate  # noqa: F401 (re-exported)
+
+HISTORY_FIELDS = (
+    "t",
+    *STATE_FIELDS,
+    "wind_x", "wind_y", "wind_z",
+    "meas_x", "meas_y", "meas_z", "meas_q1", "meas_q2", "meas_q3", "meas_q4",
+    "est_vx", "est_vy", "est_vz",
+    "throttle_cmd", "gimbal_n_cmd", "gimbal_m_cmd", "roll_cmd",
+    "thruster_1", "thruster_2", "thruster_3", "thruster_4", "roll_deflection",
+    "phase", "vx_ref", "vy_ref", "pitch_ref", "throttle_trim", "gimbal_n_trim",
+    "accel_x", "accel_y", "accel_z", "thrust_n",
+)
+
+
+@dataclass
+class FlightResult:
+    """What a flight produced: the final plant state, the time history and timings."""
+
+    plant_state: object
+    history: np.ndarray  # (n, len(HISTORY_FIELDS))
+    max_accel_mps2: float
+    sim_time_s: float
+    wall_time_s: float
+    aborted: bool = False
+    final_phase: int = 0
+    faults: list | None = None  # the summary's fault list (FaultSchedule.report), None without faults
+
+
+NO_POSITION = (math.nan, math.nan, math.nan)
+"""meas_x, meas_y, meas_z of a tick without a position reading (position dropout)."""
+
+
+def fly(system: System, rngs: dict, progress: Callable | None = None, record_every: int = 1) -> FlightResult:
+    """Fly ``system`` to touchdown, timeout or Ctrl-C (the blocks in the order of :mod:`ltv_engines.tick`)."""
+    plant = system.plant
+    base = plant.period_s
+    schedule = Schedule.of(system)
+    rng_sens, rng_wind, rng_faults = rngs["sensors"], rngs["wind"], rngs.get("faults")
+
+    ps = plant.initial_state()
+    held = Held(wind_state=system.wind.initial_state(), gnc_state=system.gnc.initial_state(),
+                rcs_state=system.rcs.initial_state(), sensor_state=system.sensors.initial_state(),
+                fault_state=system.faults.initial_state() if system.faults else None)
+    controls = initial_controls(ps.x)
+    out = plant.output(ps, controls)
+    cmd = None
+    rows = []
+    max_acc = 0.0
+    k = 0
+    wall0 = time.perf_counter()
+    aborted = False
+    try:
+        while True:
+            t = k * base
+            x = out.x
+            controls = step_blocks(system, schedule, held, k, t, out, controls, rng_wind, rng_sens, math.sqrt,
+                                   rng_faults)
+            cmd, readings, est, rcs_out = held.command, held.readings, held.estimate, held.rcs_out
+            w = held.wind_out.velocity_local_mps
+            acc = out.accel_local
+            a = math.sqrt(acc[0] * acc[0] + acc[1] * acc[1] + acc[2] * acc[2])
+            if a > max_acc:
+                max_acc = a
+            if k % record_every == 0 or out.landed:
+                rows.append((t, *x, *w, *(readings.position_m or NO_POSITION), *readings.quaternion, *est.velocity,
+                             cmd.throttle_cmd, cmd.gimbal_n_cmd, cmd.gimbal_m_cmd, cmd.roll_cmd,
+                             *rcs_out.thrusters, rcs_out.roll_deflection,
+                             cmd.phase, cmd.vxd, cmd.vyd, cmd.pitch_ref_rad, cmd.throttle_trim, cmd.gimbal_n_trim,
+                             *acc, out.thrust_n))
+            if progress is not None and k % 250 == 0:
+                progress(t, x, cmd.phase, time.perf_counter() - wall0)
+            if out.landed or t >= system.timeout_s:
+                break
+            ps, out = plant.step(t, ps, controls)
+            k += 1
+    except KeyboardInterrupt:
+        aborted = True
+    wall = time.perf_counter() - wall0
+    hist = np.array(rows, dtype=float) if rows else np.zeros((0, len(HISTORY_FIELDS)))
+    sim_t = ps.touchdown.time_s if ps.touchdown is not None else ps.t
+    report = system.faults.report(held.fault_state.onset, k) if system.faults else None
+    return FlightResult(ps, hist, max_acc, sim_t, wall, aborted, cmd.phase if cmd is not None else 0, report)
