@@ -21,10 +21,12 @@ from ltv_tools import fault_sweep as fs  # noqa: E402
 from ltv_assembly.scenario import load  # noqa: E402
 
 SWEEPS = [
-    ("thrust_loss", "fraction", [0.0, 0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6], {}),
-    ("gimbal_stuck", "duration_s", [0.5, 1.0, 2.0, 4.0, 8.0, 16.0], {"axis": "both"}),
-    ("position_dropout", "duration_s", [0.5, 1.0, 2.0, 4.0, 8.0, 16.0, 32.0], {}),
+    ("thrust_loss", "fraction", [0.1, 0.2, 0.3, 0.4], {}),
+    ("gimbal_stuck", "duration_s", [1.0, 4.0, 16.0], {"axis": "both"}),
+    ("position_dropout", "duration_s", [1.0, 4.0, 16.0], {}),
 ]
+"""Values per sweep: few, because the shared 2-core machine flies slowly; every value above the
+first failure of a phase is skipped (assumed more severe)."""
 CASES = ("case1", "case2")
 
 
@@ -42,11 +44,14 @@ def main() -> int:
         for case in CASES:
             cfg = load(ROOT / "scenarios" / f"{case}.yaml", {"sensors": {"enabled": True}})
             with tempfile.TemporaryDirectory() as tmp:
-                r = fs.run_sweep(cfg, Path(tmp), kind, param, values, None, base, progress=True)
+                r = fs.run_sweep(cfg, Path(tmp), kind, param, values, None, base, progress=True,
+                                 stop_at_failure=True)
                 (out / f"faults_{case}_{kind}.png").write_bytes((Path(tmp) / "sweep.png").read_bytes())
             r.pop("rows", None)
             results[f"{case}/{kind}"] = r
             print(fs.describe(r), flush=True)
+            (out / f"faults_survival{'_' + args.only if args.only else ''}.json").write_text(
+                json.dumps(results, indent=2) + "\n")
     (out / f"faults_survival{'_' + args.only if args.only else ''}.json").write_text(json.dumps(results, indent=2) + "\n")
     return 0
 

@@ -83,7 +83,10 @@ def survived(summary: dict) -> bool:
 
 
 def run_sweep(cfg: dict, out_dir: Path, kind: str, param: str, values: Sequence[float],
-              phases: Sequence[str] | None = None, base: dict | None = None, progress: bool = False) -> dict:
+              phases: Sequence[str] | None = None, base: dict | None = None, progress: bool = False,
+              stop_at_failure: bool = False) -> dict:
+    """Fly the sweep (see the module docstring); ``stop_at_failure`` skips, per phase, the values above
+    the first one not survived (they are assumed more severe)."""
     phases = list(phases or phases_of(cfg))
     base = dict(base or {})
     check(cfg, kind, param, values, phases, base)
@@ -93,6 +96,9 @@ def run_sweep(cfg: dict, out_dir: Path, kind: str, param: str, values: Sequence[
     n, i = len(values) * len(phases), 0
     for phase in phases:
         for v in values:
+            if stop_at_failure and any(r["phase"] == phase and not r["survived"] for r in rows):
+                i += 1
+                continue
             s = fly_one(fault_config(cfg, kind, param, v, phase, base))
             td = s.get("touchdown") or {}
             f = s["faults"][-1]
@@ -106,6 +112,7 @@ def run_sweep(cfg: dict, out_dir: Path, kind: str, param: str, values: Sequence[
     if progress:
         sys.stderr.write("\n")
     table = {}
+    result_rows = rows
     for phase in phases:
         pr = [r for r in rows if r["phase"] == phase]
         best, first_fail = None, None

@@ -151,7 +151,7 @@ def _row_from_summary(s: dict, member: int) -> dict:
         "sim_time_s": num(s.get("sim_time_s")),
         "disp_cd": num(d.get("cd")), "disp_focus": num(d.get("focus")), "disp_mass": num(d.get("mass")),
         "disp_inertia": num(d.get("inertia")),
-        "faults": fault_cell(s.get("faults") or []),
+        **({"faults": fault_cell(s["faults"])} if s.get("faults") else {}),  # only members with faults
     }
 
 
@@ -544,7 +544,7 @@ def rows_csv(rows: Sequence[dict]) -> str:
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(ROW_FIELDS)
     for r in rows:
-        w.writerow([_fmt_cell(r[k]) for k in ROW_FIELDS])
+        w.writerow([_fmt_cell(r.get(k, "" if k == "faults" else None)) for k in ROW_FIELDS])
     return buf.getvalue()
 
 
@@ -559,6 +559,9 @@ def read_rows(path: str | Path) -> list[dict]:
                     row[k] = int(v)
                 elif k == "status":
                     row[k] = v
+                elif k == "faults":
+                    if v:
+                        row[k] = v
                 else:
                     row[k] = None if v == "" else float(v)
             out.append(row)
@@ -619,7 +622,7 @@ def write_campaign(out_dir: Path, cfg: dict, summary: dict, rows: Sequence[dict]
         import pyarrow as pa
         import pyarrow.parquet as pq
 
-        table = pa.table({k: [r[k] for r in rows] for k in ROW_FIELDS})
+        table = pa.table({k: [r.get(k, "" if k == "faults" else None) for r in rows] for k in ROW_FIELDS})
         pq.write_table(table, out_dir / "members.parquet")
         summary["rows_parquet"] = "members.parquet"
     except ImportError:
