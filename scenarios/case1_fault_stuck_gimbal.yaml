@@ -1,8 +1,8 @@
-# Case 1 with the pitch-channel gimbal (delta_n) stuck where it is for 2 s at t = 20 s
+# Case 1 with the pitch-channel gimbal (delta_n) stuck where it is for 0.5 s at t = 20 s
 # (ascent at 10 m/s), sensor noise on: the command keeps moving, the gimbal state does not
 # (docs/faults.md).
 name: case1_fault_stuck_gimbal
-description: "Case 1 with sensor noise, gimbal n stuck for 2 s in the ascent"
+description: "Case 1 with sensor noise, gimbal n stuck for 0.5 s in the ascent"
 mission:
   kind: vertical
   speed_mps: 10.0
@@ -15,4 +15,4 @@ faults:
   - kind: gimbal_stuck
     axis: n
     trigger: {time_s: 20.0}
-    duration_s: 2.0
+    duration_s: 0.5

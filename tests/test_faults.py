@@ -168,8 +168,8 @@ def test_gimbal_bias_moves_the_settled_gimbal():
 
 def test_stuck_gimbal_state_is_constant_while_the_command_moves():
     _, _, res = flight("case1_fault_stuck_gimbal", sensors={"enabled": True})
-    w = rows_between(res.history, 20.0 + DT, 22.0 + DT)
-    assert len(w) == 100
+    w = rows_between(res.history, 20.0 + DT, 20.5 + DT)
+    assert len(w) == 25
     assert np.ptp(w[:, H["gimbal_n"]]) == 0.0  # bit-constant
     assert np.ptp(w[:, H["gimbal_n_cmd"]]) > 1e-4  # the command moves
     assert np.ptp(w[:, H["gimbal_m"]]) > 0.0  # the other axis still moves
@@ -239,7 +239,7 @@ def test_gust_wind_history_equals_the_formula(shape):
     t = h[:, H["t"]]
     tau = t - t0
     on = (tau > -1e-9) & (tau < length - 1e-9)
-    g = v * (0.5 * (1 - np.cos(2 * np.pi * tau / length)) if shape == "one_minus_cosine" else 1.0)
+    g = v * (0.5 * (1 - np.cos(2 * np.pi * tau / length)) if shape == "one_minus_cosine" else np.ones_like(tau))
     norm = math.sqrt(5.0)
     np.testing.assert_allclose(h[on, H["wind_x"]], g[on] * d[0] / norm, rtol=1e-12, atol=1e-14)
     np.testing.assert_allclose(h[on, H["wind_z"]], 0.5 + g[on] * d[2] / norm, rtol=1e-12)

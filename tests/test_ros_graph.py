@@ -94,7 +94,7 @@ def test_every_recorded_message_decodes_with_an_independent_reader(case1):
         summary_stats = reader.get_summary().statistics
         metadata = {m.name: m for m in reader.iter_metadata()}
     ticks = summary(case1 / "ros")["recorded_messages"]
-    assert set(counts) == {t.name for t in contract.DATA_TOPICS}
+    assert set(counts) == {t.name for t in contract.DATA_TOPICS if not t.only_with_faults}  # no faults here
     assert len(set(counts.values())) == 1, counts  # one message per topic and tick, none lost
     assert counts == ticks
     assert summary_stats.message_count == sum(counts.values())

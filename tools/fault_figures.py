@@ -28,13 +28,52 @@ SWEEPS = [
 """Values per sweep: few, because the shared 2-core machine flies slowly; every value above the
 first failure of a phase is skipped (assumed more severe)."""
 CASES = ("case1", "case2")
+SCENARIO = {"case1": "case1", "case2": "case2_500"}
+"""Case 2 is flown with x_d = 500 m (scenarios/case2_500.yaml, the Table 14 geometry): 182 s of flight
+instead of 254 s, to fit the machine."""
+CASE2_VALUES = {"thrust_loss": [0.1, 0.2, 0.3], "gimbal_stuck": [1.0, 4.0], "position_dropout": [1.0, 4.0]}
+"""Fewer values for case 2 (each flight costs ~3x a case 1 flight)."""
+
+
+UNITS = {"fraction": "of T0", "duration_s": "s"}
+
+
+def table(results: dict) -> str:
+    """The survival table (markdown): per case and fault, per phase, the largest value survived and
+    (in brackets) the first value that was not; '-' where nothing tried survived, n/a: no such phase."""
+    phases = ("ascent", "horizontal", "descent", "braking")
+    lines = ["| case | fault (parameter) | " + " | ".join(phases) + " |", "|---|---|" + "---|" * len(phases)]
+    for key, r in results.items():
+        case = key.split("/")[0]
+        cells = []
+        for p in phases:
+            row = r["table"].get(p)
+            if row is None:
+                cells.append("n/a")
+                continue
+            best = "-" if row["largest_survived"] is None else f"{row['largest_survived']:g}"
+            fail = "" if row["first_failure"] is None else f" ({row['first_failure']:g})"
+            more = "+" if row["first_failure"] is None and row["largest_survived"] == max(r["values"]) else ""
+            cells.append(best + more + fail)
+        what = f"{r['fault']} ({r['param']}{', ' + UNITS[r['param']] if r['param'] in UNITS else ''})"
+        lines.append(f"| {case} | {what} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
 
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--out", default=str(ROOT / "docs" / "img"))
     ap.add_argument("--only", help="kind to run (default all)")
+    ap.add_argument("--case", choices=CASES, help="case to run (default both)")
+    ap.add_argument("--table", action="store_true", help="print the table of the JSON files in --out and exit")
     args = ap.parse_args()
+    if args.table:
+        results = {}
+        for path in sorted(Path(args.out).glob("faults_survival*.json")):
+            results.update(json.loads(path.read_text()))
+        order = {f"{c}/{k}": i for i, (c, k) in enumerate((c, s[0]) for s in SWEEPS for c in CASES)}
+        print(table(dict(sorted(results.items(), key=lambda kv: order.get(kv[0], 99)))))
+        return 0
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     results = {}
@@ -42,7 +81,11 @@ def main() -> int:
         if args.only and kind != args.only:
             continue
         for case in CASES:
-            cfg = load(ROOT / "scenarios" / f"{case}.yaml", {"sensors": {"enabled": True}})
+            if args.case and case != args.case:
+                continue
+            cfg = load(ROOT / "scenarios" / f"{SCENARIO[case]}.yaml", {"sensors": {"enabled": True}})
+            if case == "case2":
+                values = CASE2_VALUES[kind]
             with tempfile.TemporaryDirectory() as tmp:
                 r = fs.run_sweep(cfg, Path(tmp), kind, param, values, None, base, progress=True,
                                  stop_at_failure=True)
@@ -50,9 +93,8 @@ def main() -> int:
             r.pop("rows", None)
             results[f"{case}/{kind}"] = r
             print(fs.describe(r), flush=True)
-            (out / f"faults_survival{'_' + args.only if args.only else ''}.json").write_text(
-                json.dumps(results, indent=2) + "\n")
-    (out / f"faults_survival{'_' + args.only if args.only else ''}.json").write_text(json.dumps(results, indent=2) + "\n")
+            (out / f"faults_survival_{case}_{kind}.json").write_text(
+                json.dumps({f"{case}/{kind}": r}, indent=2) + "\n")
     return 0
 
 
