@@ -401,7 +401,7 @@ def test_faults_can_be_set_from_the_command_line_syntax():
     cfg = load_scenario(SCEN / "case1.yaml", parse_set(["faults=[{kind: gust, speed_mps: 3, duration_s: 2, "
                                                         "trigger: {altitude_m: 100}}]"]))
     assert cfg["faults"][0]["kind"] == "gust" and cfg["faults"][0]["trigger"]["crossing"] == "up"
-    with pytest.raises(ScenarioError, match="faults.0.fraction"):
+    with pytest.raises(ScenarioError, match=r"faults\[0\].fraction: 2 is out of range"):
         load_scenario(SCEN / "case1_fault_thrust_loss.yaml", parse_set(["faults.0.fraction=2"]))
 
 
