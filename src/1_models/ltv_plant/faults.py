@@ -295,11 +295,6 @@ class Activity(NamedTuple):
     active: tuple
     onset: tuple
 
-    def any(self, group: str | None = None, schedule=None) -> bool:
-        if group is None:
-            return any(self.active)
-        return any(a and f.group == group for a, f in zip(self.active, schedule.faults))
-
 
 @dataclass(frozen=True)
 class FaultSchedule:

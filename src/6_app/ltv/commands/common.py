@@ -12,8 +12,9 @@ def parse_set(values: list[str]) -> dict:
 
     out: dict = {}
     for item in values or []:
-        if "=" in item and item.split("=", 1)[0] == "faults":  # the whole list: --set 'faults=[{kind: ...}]'
-            out["faults"] = yaml.safe_load(item.split("=", 1)[1])
+        if "=" in item and item.split("=", 1)[0] in ("faults", "fault_draws"):  # a whole list: --set "faults=[...]"
+            key, raw = item.split("=", 1)
+            out[key] = yaml.safe_load(raw)
             continue
         if "=" not in item or "." not in item.split("=", 1)[0]:
             raise ScenarioError(f"--set {item!r}: expected section.key=value, e.g. --set mission.speed_mps=12")
