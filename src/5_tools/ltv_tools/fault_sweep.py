@@ -157,6 +157,7 @@ def plot(path: Path, result: dict, rows: list[dict]) -> None:
             ax.plot(*zip(*bad), "x", color=line.get_color(), ms=8)
     ax.axhline(SURVIVAL_ERROR_M, color="k", lw=0.8, ls="--")
     ax.set_yscale("symlog", linthresh=0.01)
+    ax.set_ylim(bottom=0.0)
     ax.set_xlabel(f"{result['fault']}: {result['param']}")
     ax.set_ylabel("landing error [m]")
     ax.set_title(f"{result['scenario']}: {result['fault']} on phase entry (x: not survived)", fontsize=9)
