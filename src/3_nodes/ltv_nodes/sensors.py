@@ -1,7 +1,7 @@
 """ROS 2 node of the sensors and the wind: adapters around SensorBlock and WindBlock.
 
-On each truth message of a tick where the sensors are due (lockstep), or on
-its wall timer with the latest truth (real time), it steps the wind block
+On each truth message of a tick where the sensors are due (in lockstep and in
+real time alike: each stamp is answered once, docs/interface.md), it steps the wind block
 (altitude and air-relative speed from the truth, the wind it applied last) and
 the sensor block, and publishes the wind (for the plant), the IMU and the
 position/attitude measurement (for the GNC).  Random draws come from the
@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 import sys
 
-from ltv_nodes.runtime import LOCKSTEP, LtvNode, main_for
+from ltv_nodes.runtime import LOCKSTEP, LtvNode, TimingStats, main_for
 from ltv_msgs_py import contract
 from ltv_msgs_py.contract import FAULTS, TRUTH, WIND, MalformedMessage
 from ltv_msgs_py.ros import array_message, imu_message, pose_message, read_array, tick_of
@@ -32,7 +32,8 @@ class SensorsNode(LtvNode):
     def __init__(self):
         super().__init__()
         self.wind_block, self.sensors = self.system.wind, self.system.sensors
-        self.realtime_period_s = self.sensors.period_s
+        # event driven in real time too (each stamp answered once); timing = wall period between answers
+        self.timing = TimingStats(self.sensors.period_s) if self.mode != LOCKSTEP else None
         self.wind_state = self.wind_block.initial_state()
         self.wind_applied = (0.0, 0.0, 0.0)  # the wind the plant integrates with, held between ticks
         self.n_sens = self.ticks("sensors_hz")
@@ -43,7 +44,8 @@ class SensorsNode(LtvNode):
         for key in ("imu", "pose"):
             self.pub[key] = self.publisher(key, expect=len(contract.TOPIC[key].subscribers) - 1 + gnc_reads)
         self.subscription("truth", self.on_truth)
-        self.latest = None
+        self.last_k: int | None = None
+        self.published = self.skipped = self.repeated = 0  # sensor ticks
         # faults (ltv_plant.faults): the plant's faults message of the tick says which act
         self.schedule = self.system.faults
         self.sensor_state = self.sensors.initial_state()
@@ -59,16 +61,25 @@ class SensorsNode(LtvNode):
         except MalformedMessage as exc:
             self.reject("truth", exc)
             return
-        if self.mode == LOCKSTEP:
-            k = tick_of(values[STAMP], self.base_period)
-            if k % self.n_sens == 0:
-                if self.schedule:
-                    self.truth_box[k] = values
-                    self.drain(k)
-                else:
-                    self.sample(values)
-        else:
-            self.latest = values
+        # Lockstep and real time alike: each truth message of a sensor tick is answered once, with
+        # its own stamp (in real time the plant's wall timer paces the truth, docs/interface.md).
+        k = tick_of(values[STAMP], self.base_period)
+        if self.last_k is not None and k <= self.last_k:
+            self.repeated += 1  # a stamp seen before is never published again
+            return
+        if self.last_k is not None:
+            # sensor ticks strictly between the previous truth and this one never reached us
+            self.skipped += (k - 1) // self.n_sens - self.last_k // self.n_sens
+        self.last_k = k
+        if k % self.n_sens == 0:
+            if self.timing is not None:
+                self.timing.tick()  # real time: the wall period between the sensor ticks answered
+            if self.schedule and self.mode == LOCKSTEP:  # wait for the tick's faults message too
+                self.truth_box[k] = values
+                self.drain(k)
+                return
+            self.sample(values)
+            self.published += 1
 
     def on_faults(self, msg) -> None:
         try:
@@ -87,6 +98,7 @@ class SensorsNode(LtvNode):
         """Sample tick k once both its truth and its faults message are in (lockstep with faults)."""
         if k in self.truth_box and k in self.fault_box:
             self.sample(self.truth_box.pop(k), self.fault_box.pop(k))
+            self.published += 1
 
     def sample(self, values, fault_values=None) -> None:
         t = values[STAMP]
@@ -97,8 +109,7 @@ class SensorsNode(LtvNode):
             if fault_values is None and self.latest_faults is not None:  # real time: the latest faults message
                 fault_values = self.latest_faults[1]
             if fault_values is not None:
-                act = activity_from_values(self.schedule, tick_of(values[STAMP], self.base_period),
-                                           fault_values[FAULT_SLOTS])
+                act = activity_from_values(self.schedule, tick_of(t, self.base_period), fault_values[FAULT_SLOTS])
         w = self.wind_applied
         vrx, vry, vrz = x[3] - w[0], x[4] - w[1], x[5] - w[2]
         self.wind_state, wind_out = self.wind_block.step(
@@ -112,10 +123,10 @@ class SensorsNode(LtvNode):
         if readings.position_m is not None:  # None: a position dropout, the tick has no PoseStamped
             self.pub["pose"].publish(pose_message(t, readings.position_m, readings.quaternion))
 
-    def on_realtime_tick(self) -> None:
-        """Real time: sample the newest true state."""
-        if self.latest is not None:
-            self.sample(self.latest)
+    def result(self) -> dict:
+        out = super().result()
+        out["sensor_ticks"] = {"published": self.published, "skipped": self.skipped, "repeated": self.repeated}
+        return out
 
 
 def main(argv=None) -> int:
