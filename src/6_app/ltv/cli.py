@@ -16,7 +16,7 @@ import sys
 from .commands.common import EXIT_BAD_INPUT, EXIT_INTERRUPTED
 from ltv_assembly.scenario import ScenarioError
 
-COMMANDS = ("run", "trim", "linearize", "figures", "replay", "report", "mc", "envelope", "ros-flags")
+COMMANDS = ("run", "trim", "linearize", "figures", "replay", "report", "mc", "envelope", "fault-sweep", "ros-flags")
 
 
 def build_parser() -> argparse.ArgumentParser:
