@@ -54,7 +54,8 @@ RUN_SUMMARY_PATHS = (
     "mode", "gnc", "domain_id", "graph_wall_time_s", "failed_node", "failure", "failsafe_at_s",
     "exit_codes.*", "rejected_messages.*", "recorded_messages.*", "recording", "timing.*",
     # the handshake and the end of the run, real-time counts (docs/interface.md)
-    "recorded_sync_messages.*", "handshake.*", "ready_received.*", "end_reason", "gnc_exit",
+    "recorded_sync_messages", "recorded_sync_messages.*", "handshake", "handshake.*", "ready_received",
+    "ready_received.*", "end_reason", "gnc_exit",
     "realtime.plant_ticks", "realtime.late_plant_ticks", "realtime.sensor_ticks_published",
     "realtime.sensor_ticks_skipped", "realtime.sensor_ticks_repeated", "realtime.gnc_ticks_without_command",
     "realtime.commands_late",
