@@ -582,7 +582,9 @@ PAPER_SCENARIOS = ("case1", "case2", "case2_wind", "case2_turbulence")
 
 
 def scenarios_dir() -> Path:
-    return Path(__file__).resolve().parent.parent / "scenarios"
+    """The repository's scenarios/ (src/<layer>/ltv_tools/ -> the checkout root), else ./scenarios."""
+    here = Path(__file__).resolve().parents[3] / "scenarios"
+    return here if here.is_dir() else Path.cwd() / "scenarios"
 
 
 def fly_to_folder(scenario: str | Path, run_dir: str | Path) -> dict:
