@@ -98,7 +98,7 @@ def test_every_recorded_message_decodes_with_an_independent_reader(case1):
     assert sync <= set(counts)
     assert summary(case1 / "ros")["recorded_sync_messages"] == {n: counts[n] for n in sync}
     n_sync = sum(counts.pop(n) for n in sync)
-    assert set(counts) == {t.name for t in contract.DATA_TOPICS}
+    assert set(counts) == {t.name for t in contract.DATA_TOPICS if not t.only_with_faults}  # no faults here
     assert len(set(counts.values())) == 1, counts  # one message per topic and tick, none lost
     assert counts == ticks
     assert summary_stats.message_count == sum(counts.values()) + n_sync

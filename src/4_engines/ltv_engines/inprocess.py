@@ -43,6 +43,11 @@ class FlightResult:
     wall_time_s: float
     aborted: bool = False
     final_phase: int = 0
+    faults: list | None = None  # the summary's fault list (FaultSchedule.report), None without faults
+
+
+NO_POSITION = (math.nan, math.nan, math.nan)
+"""meas_x, meas_y, meas_z of a tick without a position reading (position dropout)."""
 
 
 def fly(system: System, rngs: dict, progress: Callable | None = None, record_every: int = 1) -> FlightResult:
@@ -50,11 +55,12 @@ def fly(system: System, rngs: dict, progress: Callable | None = None, record_eve
     plant = system.plant
     base = plant.period_s
     schedule = Schedule.of(system)
-    rng_sens, rng_wind = rngs["sensors"], rngs["wind"]
+    rng_sens, rng_wind, rng_faults = rngs["sensors"], rngs["wind"], rngs.get("faults")
 
     ps = plant.initial_state()
     held = Held(wind_state=system.wind.initial_state(), gnc_state=system.gnc.initial_state(),
-                rcs_state=system.rcs.initial_state())
+                rcs_state=system.rcs.initial_state(), sensor_state=system.sensors.initial_state(),
+                fault_state=system.faults.initial_state() if system.faults else None)
     controls = initial_controls(ps.x)
     out = plant.output(ps, controls)
     cmd = None
@@ -67,7 +73,8 @@ def fly(system: System, rngs: dict, progress: Callable | None = None, record_eve
         while True:
             t = k * base
             x = out.x
-            controls = step_blocks(system, schedule, held, k, t, out, controls, rng_wind, rng_sens, math.sqrt)
+            controls = step_blocks(system, schedule, held, k, t, out, controls, rng_wind, rng_sens, math.sqrt,
+                                   rng_faults)
             cmd, readings, est, rcs_out = held.command, held.readings, held.estimate, held.rcs_out
             w = held.wind_out.velocity_local_mps
             acc = out.accel_local
@@ -75,7 +82,7 @@ def fly(system: System, rngs: dict, progress: Callable | None = None, record_eve
             if a > max_acc:
                 max_acc = a
             if k % record_every == 0 or out.landed:
-                rows.append((t, *x, *w, *readings.position_m, *readings.quaternion, *est.velocity,
+                rows.append((t, *x, *w, *(readings.position_m or NO_POSITION), *readings.quaternion, *est.velocity,
                              cmd.throttle_cmd, cmd.gimbal_n_cmd, cmd.gimbal_m_cmd, cmd.roll_cmd,
                              *rcs_out.thrusters, rcs_out.roll_deflection,
                              cmd.phase, cmd.vxd, cmd.vyd, cmd.pitch_ref_rad, cmd.throttle_trim, cmd.gimbal_n_trim,
@@ -91,4 +98,5 @@ def fly(system: System, rngs: dict, progress: Callable | None = None, record_eve
     wall = time.perf_counter() - wall0
     hist = np.array(rows, dtype=float) if rows else np.zeros((0, len(HISTORY_FIELDS)))
     sim_t = ps.touchdown.time_s if ps.touchdown is not None else ps.t
-    return FlightResult(ps, hist, max_acc, sim_t, wall, aborted, cmd.phase if cmd is not None else 0)
+    report = system.faults.report(held.fault_state.onset, k) if system.faults else None
+    return FlightResult(ps, hist, max_acc, sim_t, wall, aborted, cmd.phase if cmd is not None else 0, report)

@@ -58,7 +58,7 @@ PROGRESS_TOPIC = "ltv-mc-progress"
 ROW_FIELDS = (
     "member", "seed", "status", "T_s", "V_mps", "X_m", "Z_m", "landing_error_m", "max_accel_mps2",
     "vertical_speed_mps", "horizontal_speed_mps", "fuel_used_kg", "sim_time_s",
-    "disp_cd", "disp_focus", "disp_mass", "disp_inertia",
+    "disp_cd", "disp_focus", "disp_mass", "disp_inertia", "faults",
 )
 """Columns of ``members.csv``: T, V, X, Z are the touchdown time, speed, x and z (empty when no touchdown)."""
 
@@ -151,7 +151,23 @@ def _row_from_summary(s: dict, member: int) -> dict:
         "sim_time_s": num(s.get("sim_time_s")),
         "disp_cd": num(d.get("cd")), "disp_focus": num(d.get("focus")), "disp_mass": num(d.get("mass")),
         "disp_inertia": num(d.get("inertia")),
+        **({"faults": fault_cell(s["faults"])} if s.get("faults") else {}),  # only members with faults
     }
+
+
+def fault_cell(faults: list) -> str:
+    """The members.csv cell of a member's faults: ``kind(size)@trigger+start`` joined by ``;``."""
+    from ltv_plant.faults import KINDS
+
+    parts = []
+    for f in faults:
+        size_key = KINDS[f["kind"]][2]
+        size = f.get(size_key) if size_key else None
+        trig = ",".join(f"{k}={v}" for k, v in f["trigger"].items())
+        start = f.get("start_s")
+        parts.append(f"{f['kind']}({'' if size is None else size})@{trig}"
+                     + (f"+{start:g}s" if start is not None else "(never)"))
+    return ";".join(parts)
 
 
 def _error_row(row: dict, message: str) -> dict:
@@ -528,7 +544,7 @@ def rows_csv(rows: Sequence[dict]) -> str:
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(ROW_FIELDS)
     for r in rows:
-        w.writerow([_fmt_cell(r[k]) for k in ROW_FIELDS])
+        w.writerow([_fmt_cell(r.get(k, "" if k == "faults" else None)) for k in ROW_FIELDS])
     return buf.getvalue()
 
 
@@ -543,6 +559,9 @@ def read_rows(path: str | Path) -> list[dict]:
                     row[k] = int(v)
                 elif k == "status":
                     row[k] = v
+                elif k == "faults":
+                    if v:
+                        row[k] = v
                 else:
                     row[k] = None if v == "" else float(v)
             out.append(row)
@@ -625,7 +644,7 @@ def write_campaign(out_dir: Path, cfg: dict, summary: dict, rows: Sequence[dict]
         import pyarrow as pa
         import pyarrow.parquet as pq
 
-        table = pa.table({k: [r[k] for r in rows] for k in ROW_FIELDS})
+        table = pa.table({k: [r.get(k, "" if k == "faults" else None) for r in rows] for k in ROW_FIELDS})
         pq.write_table(table, out_dir / "members.parquet")
         summary["rows_parquet"] = "members.parquet"
     except ImportError:
