@@ -14,6 +14,23 @@ from .guidance import Guidance, GuidanceOutput, GuidanceState
 from .navigation import NavEstimate, Navigator, NavState
 
 
+ROLL_CMD_LIMIT = 10.0
+"""|roll_cmd| the GNC sends at most: the range the interface contract accepts (ltv_msgs_py.contract
+COMMAND.roll_cmd; a test checks they agree).  The PWPF modulator saturates near +-1 anyway."""
+
+
+def clip_roll(command: GuidanceOutput) -> GuidanceOutput:
+    """The command with roll_cmd limited to +-ROLL_CMD_LIMIT (scalar or batch arrays)."""
+    u = command.roll_cmd
+    if isinstance(u, float):
+        if -ROLL_CMD_LIMIT <= u <= ROLL_CMD_LIMIT or u != u:
+            return command
+        return command._replace(roll_cmd=ROLL_CMD_LIMIT if u > 0 else -ROLL_CMD_LIMIT)
+    import numpy as np
+
+    return command._replace(roll_cmd=np.clip(u, -ROLL_CMD_LIMIT, ROLL_CMD_LIMIT))
+
+
 class GncState(NamedTuple):
     nav: NavState
     guidance: GuidanceState
@@ -44,4 +61,4 @@ class Gnc:
         if truth is not None:
             estimate = truth
         g_state, command = self.guidance.step(t, state.guidance, estimate)
-        return GncState(nav_state, g_state), GncOutput(command, estimate)
+        return GncState(nav_state, g_state), GncOutput(clip_roll(command), estimate)

@@ -107,33 +107,49 @@ def validate_array(layout: Layout, label: str, data, ranges: dict | None = None)
     return out
 
 
-_STAMP = Element("stamp_s", "s", "simulated time of the tick")
+MAX_STAMP_S = 1e6
+"""No stamp beyond this (the longest scenario, ``run.timeout_s``, is 1e5 s); stamps are never negative."""
+MAX_POSITION_M = 1e7
+"""Bound on every position of a contract message (sensor pose, truth) [m]."""
+MAX_SPEED_MPS = 1e4
+"""Bound on every velocity component of the truth state [m/s]."""
+MAX_WIND_MPS = 200.0
+"""Bound on every wind component (uniform wind of at most 50 m/s per axis plus severe turbulence) [m/s]."""
+MAX_RATE_RADPS = 1e3
+"""Bound on the body rates of the IMU and the truth [rad/s]."""
+MAX_ACCEL_MPS2 = 1e4
+"""Bound on the specific force of the IMU and the accelerations of the truth [m/s^2]."""
+
+_STAMP = Element("stamp_s", "s", "simulated time of the tick", 0.0, MAX_STAMP_S)
 STAMP_INDEX = 0
 """Every contract Float64MultiArray carries its simulated time in element 0 (``stamp_s``)."""
 
+_P, _V, _W, _A = MAX_POSITION_M, MAX_SPEED_MPS, MAX_RATE_RADPS, MAX_ACCEL_MPS2
+_Q = 1.0 + 1e-6  # a unit quaternion's components
 STATE_ELEMENTS = (
-    Element("x", "m", "position, local frame"), Element("y", "m", "altitude (local Y, up)"),
-    Element("z", "m", "position, local frame"),
-    Element("vx", "m/s", "velocity, local frame"), Element("vy", "m/s", "velocity, local frame"),
-    Element("vz", "m/s", "velocity, local frame"),
-    Element("q1", "1", "quaternion vector part (local -> body, eq. (3))"), Element("q2", "1", ""),
-    Element("q3", "1", ""), Element("q4", "1", "quaternion scalar part"),
-    Element("p", "rad/s", "roll rate, body x"), Element("q", "rad/s", "yaw-channel rate, body y"),
-    Element("r", "rad/s", "pitch-channel rate, body z"),
-    Element("mass", "kg", "current mass"), Element("throttle", "1", "throttle actuator state delta_T"),
-    Element("gimbal_n", "rad", "pitch-channel gimbal state delta_n"),
-    Element("gimbal_m", "rad", "yaw-channel gimbal state delta_m"),
+    Element("x", "m", "position, local frame", -_P, _P), Element("y", "m", "altitude (local Y, up)", -_P, _P),
+    Element("z", "m", "position, local frame", -_P, _P),
+    Element("vx", "m/s", "velocity, local frame", -_V, _V), Element("vy", "m/s", "velocity, local frame", -_V, _V),
+    Element("vz", "m/s", "velocity, local frame", -_V, _V),
+    Element("q1", "1", "quaternion vector part (local -> body, eq. (3))", -_Q, _Q), Element("q2", "1", "", -_Q, _Q),
+    Element("q3", "1", "", -_Q, _Q), Element("q4", "1", "quaternion scalar part", -_Q, _Q),
+    Element("p", "rad/s", "roll rate, body x", -_W, _W), Element("q", "rad/s", "yaw-channel rate, body y", -_W, _W),
+    Element("r", "rad/s", "pitch-channel rate, body z", -_W, _W),
+    Element("mass", "kg", "current mass", 0.0, 1e5), Element("throttle", "1", "throttle actuator state delta_T",
+                                                             0.0, 1.0),
+    Element("gimbal_n", "rad", "pitch-channel gimbal state delta_n", -1.0, 1.0),
+    Element("gimbal_m", "rad", "yaw-channel gimbal state delta_m", -1.0, 1.0),
 )
 
 TRUTH = Layout("ltv_truth", (
     _STAMP, *STATE_ELEMENTS,
-    Element("specific_force_x", "m/s^2", "(F + T)/m, body frame"), Element("specific_force_y", "m/s^2", ""),
-    Element("specific_force_z", "m/s^2", ""),
-    Element("accel_x", "m/s^2", "dV/dt, local frame (eq. (4))"), Element("accel_y", "m/s^2", ""),
-    Element("accel_z", "m/s^2", ""),
-    Element("thrust", "N", "engine thrust magnitude"),
-    Element("landed", "1", "1 after touchdown"),
-    Element("touchdown_time", "s", "interpolated touchdown time, -1 before"),
+    Element("specific_force_x", "m/s^2", "(F + T)/m, body frame", -_A, _A),
+    Element("specific_force_y", "m/s^2", "", -_A, _A), Element("specific_force_z", "m/s^2", "", -_A, _A),
+    Element("accel_x", "m/s^2", "dV/dt, local frame (eq. (4))", -_A, _A), Element("accel_y", "m/s^2", "", -_A, _A),
+    Element("accel_z", "m/s^2", "", -_A, _A),
+    Element("thrust", "N", "engine thrust magnitude", 0.0, 1e7),
+    Element("landed", "1", "1 after touchdown", 0.0, 1.0),
+    Element("touchdown_time", "s", "interpolated touchdown time, -1 before", -1.0, MAX_STAMP_S),
 ), "true plant state (not for the GNC under test)")
 
 COMMAND = Layout("ltv_gnc_command", (
@@ -165,9 +181,10 @@ THRUSTERS = Layout("ltv_rcs_thrusters", (
 
 WIND = Layout("ltv_wind", (
     _STAMP,
-    Element("wind_x", "m/s", "wind velocity, local frame"), Element("wind_y", "m/s", ""),
-    Element("wind_z", "m/s", ""),
-    Element("turbulence_active", "1", "1 inside the turbulence layer"),
+    Element("wind_x", "m/s", "wind velocity, local frame", -MAX_WIND_MPS, MAX_WIND_MPS),
+    Element("wind_y", "m/s", "", -MAX_WIND_MPS, MAX_WIND_MPS),
+    Element("wind_z", "m/s", "", -MAX_WIND_MPS, MAX_WIND_MPS),
+    Element("turbulence_active", "1", "1 inside the turbulence layer", 0.0, 1.0),
 ), "wind applied to the plant over the next step")
 
 MSG_IMU = "sensor_msgs/msg/Imu"
@@ -211,11 +228,11 @@ class Topic:
 
 
 TOPICS: tuple[Topic, ...] = (
-    Topic("clock", "/clock", MSG_CLOCK, "plant", ("rcs", "recorder"), "plant rate",
-          "simulated time; in lockstep the plant advances it only when every node due has answered "
-          "(nodes with use_sim_time also subscribe through their time source)"),
-    Topic("truth", NAMESPACE + "/truth/state", MSG_ARRAY, "plant", ("sensors", "recorder"), "plant rate",
-          "true state of the vehicle", TRUTH),
+    Topic("clock", "/clock", MSG_CLOCK, "plant", ("recorder",), "plant rate",
+          "simulated time, for viewers and tools; in lockstep the plant advances it only when every node due "
+          "has answered.  No node of the graph depends on it: they run on the stamps of their inputs"),
+    Topic("truth", NAMESPACE + "/truth/state", MSG_ARRAY, "plant", ("sensors", "rcs", "recorder"), "plant rate",
+          "true state of the vehicle (the RCS driver takes only its stamps, its ticks, in lockstep)", TRUTH),
     Topic("truth_pose", NAMESPACE + "/truth/pose", MSG_POSE, "plant", ("recorder",), "plant rate",
           "true pose (position and attitude) for viewers", frame_id=FRAME_LOCAL),
     Topic("imu", NAMESPACE + "/sensors/imu", MSG_IMU, "sensors", ("gnc", "recorder"), "sensors rate",

@@ -58,7 +58,10 @@ def tick_of(t: float, period_s: float) -> int:
 
 
 def checked_tick(t: float, period_s: float, what: str) -> int:
-    """The tick of stamp ``t``; MalformedMessage when ``t`` is not on a tick (to 1 microsecond)."""
+    """The tick of stamp ``t``; MalformedMessage when ``t`` is not on a tick (to 1 microsecond), negative,
+    not finite or beyond contract.MAX_STAMP_S."""
+    if not (isinstance(t, (int, float)) and math.isfinite(t)) or t < 0.0 or t > contract.MAX_STAMP_S:
+        raise MalformedMessage(f"{what}: stamp {t!r} s is outside [0, {contract.MAX_STAMP_S:g}] s")
     k = tick_of(t, period_s)
     if abs(t - k * period_s) > 1e-6 or k < 0:
         raise MalformedMessage(f"{what}: stamp {t!r} s is not on a plant tick (period {period_s:g} s)")
@@ -125,11 +128,13 @@ def pose_message(t: float, position, quaternion, frame_id: str = contract.FRAME_
     return msg
 
 
-def _finite(name: str, values) -> tuple:
+def _finite(name: str, values, bound: float = math.inf) -> tuple:
     out = tuple(float(v) for v in values)
     for v in out:
         if not math.isfinite(v):
             raise MalformedMessage(f"{name}: {v!r} is not finite")
+        if abs(v) > bound:
+            raise MalformedMessage(f"{name}: {v!r} is outside [-{bound:g}, {bound:g}]")
     return out
 
 
@@ -146,8 +151,9 @@ def read_imu(msg) -> tuple[float, tuple, tuple, tuple]:
         raise MalformedMessage(f"imu: frame_id {msg.header.frame_id!r}, expected {contract.FRAME_BODY!r}")
     o, w, a = msg.orientation, msg.angular_velocity, msg.linear_acceleration
     q = _unit("imu.orientation", _finite("imu.orientation", (o.x, o.y, o.z, o.w)))
-    return (from_stamp(msg.header.stamp), q, _finite("imu.angular_velocity", (w.x, w.y, w.z)),
-            _finite("imu.linear_acceleration", (a.x, a.y, a.z)))
+    return (from_stamp(msg.header.stamp), q,
+            _finite("imu.angular_velocity", (w.x, w.y, w.z), contract.MAX_RATE_RADPS),
+            _finite("imu.linear_acceleration", (a.x, a.y, a.z), contract.MAX_ACCEL_MPS2))
 
 
 def read_pose(msg) -> tuple[float, tuple, tuple]:
@@ -155,7 +161,7 @@ def read_pose(msg) -> tuple[float, tuple, tuple]:
     if msg.header.frame_id != contract.FRAME_LOCAL:
         raise MalformedMessage(f"pose: frame_id {msg.header.frame_id!r}, expected {contract.FRAME_LOCAL!r}")
     p, o = msg.pose.position, msg.pose.orientation
-    return (from_stamp(msg.header.stamp), _finite("pose.position", (p.x, p.y, p.z)),
+    return (from_stamp(msg.header.stamp), _finite("pose.position", (p.x, p.y, p.z), contract.MAX_POSITION_M),
             _unit("pose.orientation", _finite("pose.orientation", (o.x, o.y, o.z, o.w))))
 
 

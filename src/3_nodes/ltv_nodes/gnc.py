@@ -27,6 +27,7 @@ class GncNode(LtvNode):
         self.state = self.gnc.initial_state()
         self.n_gnc = self.ticks("gnc_hz")
         self.truth_fed = self.system.navigation_mode == "truth"
+        self.next_k = 0  # lockstep: the next GNC tick
         self.pub = {k: self.publisher(k) for k in ("command", "status")}
         self.inbox: dict[str, dict[int, tuple]] = {"imu": {}, "pose": {}, "truth": {}}
         self.subscription("imu", lambda m: self.on_input("imu", m))
@@ -50,14 +51,24 @@ class GncNode(LtvNode):
         except MalformedMessage as exc:
             self.reject(key, exc)
             return
-        if self.mode == LOCKSTEP and k % self.n_gnc != 0:
-            return
         box = self.inbox[key]
         if self.mode != LOCKSTEP:
             box.clear()
-        box[k] = (t, value)
-        if self.mode == LOCKSTEP:
+            box[k] = (t, value)
+            return
+        # exact acceptance: only the inputs of the next GNC tick, once each; the sensor ticks in between
+        # (sensors faster than the GNC) are expected and ignored
+        if k == self.next_k:
+            if k in box:
+                self.reject(key, f"a second message for tick {k}", "duplicate")
+                return
+            box[k] = (t, value)
             self.try_step(k)
+        elif self.next_k - self.n_gnc < k < self.next_k:
+            pass
+        else:
+            self.reject(key, f"stamp for tick {k}, the GNC waits for tick {self.next_k}",
+                        "duplicate" if k < self.next_k else "off_tick")
 
     def ready(self, k: int) -> bool:
         return k in self.inbox["imu"] and k in self.inbox["pose"] and (not self.truth_fed or k in self.inbox["truth"])
@@ -68,6 +79,7 @@ class GncNode(LtvNode):
         t, (q, w, f) = self.inbox["imu"].pop(k)
         _, pos = self.inbox["pose"].pop(k)
         truth = self.inbox["truth"].pop(k)[1] if self.truth_fed else None
+        self.next_k = k + self.n_gnc
         self.step(t, SensorReadings(pos, q, w, f), truth)
 
     def step(self, t: float, readings: SensorReadings, truth) -> None:

@@ -12,8 +12,17 @@ plant applies the failsafe -- engine throttle 0 (flight termination), gimbals
 centred, RCS thrusters off -- keeps integrating (ballistic fall) to touchdown
 or the scenario timeout, and the run ends with status ``gnc_timeout``.
 
-Malformed messages (wrong layout, length, stamp, NaN/inf, out of range) are
-rejected and counted; the previous valid value is held.
+Exact acceptance (lockstep): waiting for tick k, the plant accepts only the
+first valid message stamped for tick k on each input topic due at k.  Anything
+else -- malformed (wrong layout, length, stamp, NaN/inf, out of range), stamped
+for another tick, a second message for tick k -- is rejected, counted, and
+answers nothing: the plant keeps waiting for the valid message, up to the
+watchdog.  So the watchdog fires on the absence of *valid* commands.
+
+Graph integrity monitor: at the readiness handshake the plant fixes the
+publishers (node names, endpoint GIDs) of every contract topic; an unexpected
+publisher during the flight stops it with status ``intrusion`` naming the node
+and the topic (``allow_foreign``: recorded, not stopped).  See docs/trust.md.
 """
 from __future__ import annotations
 
@@ -24,7 +33,7 @@ import time
 from ltv_nodes.runtime import LOCKSTEP, LtvNode, TimingStats, main_for
 from ltv_msgs_py import contract
 from ltv_msgs_py.contract import COMMAND, STAMP_INDEX, THRUSTERS, TRUTH, WIND, MalformedMessage
-from ltv_msgs_py.ros import array_message, clock_message, pose_message, qos_profile, checked_tick, read_array, tick_of, topic_class
+from ltv_msgs_py.ros import array_message, checked_tick, clock_message, pose_message, qos_profile, read_array, topic_class
 from ltv_plant.dynamics import IDX, Controls
 
 INPUT_LAYOUTS = {"wind": WIND, "command": COMMAND, "thrusters": THRUSTERS}
@@ -41,21 +50,33 @@ class PlantNode(LtvNode):
         self.declare_parameter("gnc_timeout_s", 5.0)
         self.declare_parameter("stall_timeout_s", 60.0)
         self.declare_parameter("startup_timeout_s", 120.0)
+        self.declare_parameter("monitor_period_s", 0.05)
         # observers that take part in the readiness handshake (comma-separated roles, e.g. the live
         # Rerun bridge): the flight starts only when they have announced themselves too
         self.declare_parameter("observers", "")
         self.gnc_timeout_s = float(self.get_parameter("gnc_timeout_s").value)
         self.stall_timeout_s = float(self.get_parameter("stall_timeout_s").value)
         self.startup_timeout_s = float(self.get_parameter("startup_timeout_s").value)
+        self.monitor_period_s = float(self.get_parameter("monitor_period_s").value)
+        for name in ("gnc_timeout_s", "stall_timeout_s", "startup_timeout_s", "monitor_period_s"):
+            v = float(self.get_parameter(name).value)
+            if not (math.isfinite(v) and 0.0 < v <= 1e6):
+                raise SystemExit(f"plant: parameter {name!r} must be a number above 0 and at most 1e6, got {v!r}")
+        self.awaiting: set[str] = set()  # the inputs the plant waits for at tick self.k (lockstep)
+        self.endpoints: dict | None = None  # the graph fixed at the readiness handshake
+        self.intrusion: dict | None = None
+        self.foreign_endpoints: list[dict] = []
+        self.extra_subscribers: list[dict] = []
+        self._next_monitor = 0.0
         self.plant = self.system.plant
         gmax = self.plant.model.actuators.gimbal_max_rad
         self.ranges = {"command": {"gimbal_n_cmd": (-gmax, gmax), "gimbal_m_cmd": (-gmax, gmax)}}
         truth_fed = self.system.navigation_mode == "truth"
         self.pub = {"truth_pose": self.publisher("truth_pose")}
-        # the RCS driver ticks on /clock in lockstep only
-        self.pub["clock"] = self.publisher("clock", expect=len(contract.TOPIC["clock"].subscribers)
+        self.pub["clock"] = self.publisher("clock")
+        # the RCS driver takes its ticks from the truth stamps in lockstep only
+        self.pub["truth"] = self.publisher("truth", expect=len(contract.TOPIC["truth"].subscribers) + truth_fed
                                            - (self.mode != LOCKSTEP))
-        self.pub["truth"] = self.publisher("truth", expect=len(contract.TOPIC["truth"].subscribers) + truth_fed)
         self.inbox: dict[str, dict[int, tuple]] = {k: {} for k in INPUT_LAYOUTS}
         self.latest: dict[str, tuple | None] = {k: None for k in INPUT_LAYOUTS}
         for key in INPUT_LAYOUTS:
@@ -84,16 +105,16 @@ class PlantNode(LtvNode):
             values = read_array(INPUT_LAYOUTS[key], msg, self.ranges.get(key))
             k = checked_tick(values[STAMP_INDEX], self.base_period, INPUT_LAYOUTS[key].name)
         except MalformedMessage as exc:
-            self.reject(key, exc)
-            if self.mode == LOCKSTEP:  # a rejected answer still answers the tick: hold the last valid value
-                try:
-                    k = tick_of(float(msg.data[STAMP_INDEX]), self.base_period)
-                    self.inbox[key].setdefault(k, None)
-                except Exception:  # noqa: BLE001 - unreadable stamp: the tick stays unanswered
-                    pass
+            self.reject(key, exc)  # answers nothing: the plant keeps waiting for a valid message
             return
         if self.mode == LOCKSTEP:
-            self.inbox[key][k] = values
+            if k != self.k or key not in self.awaiting:
+                self.reject(key, f"stamp for tick {k}, the plant waits for tick {self.k} "
+                                 f"({', '.join(sorted(self.awaiting)) or 'nothing'})", "off_tick")
+            elif k in self.inbox[key]:
+                self.reject(key, f"a second message for tick {k}", "duplicate")
+            else:
+                self.inbox[key][k] = values
         else:
             self.latest[key] = values
             if key == "command":
@@ -184,9 +205,74 @@ class PlantNode(LtvNode):
                                    f"{contract.TOPIC['command'].name}? see docs/interface.md)")
             executor.spin_once(timeout_sec=0.01)
 
+    # -- graph integrity monitor ----------------------------------------------
+    OWN_PUBLISHER = {"plant": "/ltv_plant", "sensors": "/ltv_sensors", "rcs": "/ltv_rcs", "gnc": "/ltv_gnc"}
+
+    def graph(self) -> dict:
+        """Publishers and subscribers (node, GID) of every contract data topic, from the ROS graph."""
+        from ltv_nodes.runtime import _fqn
+
+        out = {}
+        for t in contract.DATA_TOPICS:
+            out[t.name] = {
+                "publishers": {bytes(i.endpoint_gid).hex(): _fqn(i) for i in self.get_publishers_info_by_topic(t.name)},
+                "subscribers": {bytes(i.endpoint_gid).hex(): _fqn(i) for i in self.get_subscriptions_info_by_topic(t.name)},
+            }
+        return out
+
+    def fix_endpoints(self) -> None:
+        """At the handshake: the graph is fixed; a publisher on a topic of a built-in node that is not
+        that node is an intrusion already."""
+        self.endpoints = self.graph()
+        self.trust_current_publishers()
+        builtin = {"plant", "sensors", "rcs"} | ({"gnc"} if self.gnc_kind == "builtin" else set())
+        for t in contract.DATA_TOPICS:
+            if t.publisher not in builtin:
+                continue
+            for gid, node in self.endpoints[t.name]["publishers"].items():
+                if node != self.OWN_PUBLISHER[t.publisher]:
+                    self.found_foreign(node, t.name, gid, at_handshake=True)
+
+    def found_foreign(self, node: str, topic: str, gid: str, at_handshake: bool = False) -> None:
+        if any(e["gid"] == gid for e in self.foreign_endpoints):
+            return
+        t = self.k * self.base_period
+        self.foreign_endpoints.append({"node": node, "topic": topic, "gid": gid, "t_s": t,
+                                       "at_handshake": at_handshake})
+        if self.allow_foreign:
+            self.get_logger().warning(f"plant: foreign publisher {node} on {topic} (allowed by allow_foreign)")
+            return
+        if self.intrusion is None:
+            self.intrusion = {"node": node, "topic": topic, "t_s": t}
+            self.abort_reason = f"intrusion: node {node} publishes on {topic} (t = {t:.2f} s)"
+            self.get_logger().error("plant: " + self.abort_reason + "; stopping the flight")
+
+    def monitor(self, force: bool = False) -> bool:
+        """Compare the graph with the endpoints fixed at the handshake (every monitor_period_s of wall
+        time); True when the flight must stop (an intrusion)."""
+        now = time.monotonic()
+        if self.endpoints is None or (not force and now < self._next_monitor):
+            return self.intrusion is not None
+        self._next_monitor = now + self.monitor_period_s
+        try:
+            g = self.graph()
+        except Exception as exc:  # noqa: BLE001 - the graph query must not kill the plant
+            self.get_logger().warning(f"plant: graph query failed: {exc!r}")
+            return self.intrusion is not None
+        for name, ends in g.items():
+            known = self.endpoints[name]
+            for gid, node in ends["publishers"].items():
+                if gid not in known["publishers"]:
+                    self.found_foreign(node, name, gid)
+            for gid, node in ends["subscribers"].items():
+                if gid not in known["subscribers"] and not any(e["gid"] == gid for e in self.extra_subscribers):
+                    self.extra_subscribers.append({"node": node, "topic": name, "gid": gid})
+        return self.intrusion is not None
+
     def run(self, executor, stop) -> None:
         self.get_logger().info(f"plant: waiting for the graph ({self.mode})")
         self.wait_graph(executor)
+        self.fix_endpoints()
         self.get_logger().info("plant: graph up, flying")
         self.wall0 = time.perf_counter()
         if self.mode == LOCKSTEP:
@@ -200,22 +286,26 @@ class PlantNode(LtvNode):
 
     def run_lockstep(self, executor, stop) -> None:
         self.wait_for_late_readers()
+        self.awaiting = set(self.due())
         self.publish_tick()
         while not stop["flag"]:
             need = self.due()
             t_wait = time.monotonic()
             while not stop["flag"] and not all(self.k in self.inbox[key] for key in need):
                 executor.spin_once(timeout_sec=0.05)
+                if self.monitor():
+                    return
                 waited = time.monotonic() - t_wait
                 missing = [key for key in need if self.k not in self.inbox[key]]
                 if "command" in missing and self.failsafe_at is None and waited > self.gnc_timeout_s:
                     self.trigger_failsafe()
                     need = self.due()
+                    self.awaiting = set(need)
                 elif missing and waited > self.stall_timeout_s:
                     self.abort_reason = f"no {', '.join(missing)} for tick {self.k} after {self.stall_timeout_s:g} s"
                     self.get_logger().error("plant: " + self.abort_reason)
                     return
-            if stop["flag"]:
+            if stop["flag"] or self.monitor():
                 return
             t0 = time.perf_counter()
             self.apply_inputs({key: self.inbox[key].pop(self.k) for key in need})
@@ -223,8 +313,10 @@ class PlantNode(LtvNode):
                 for old in [kk for kk in self.inbox[key] if kk <= self.k]:
                     del self.inbox[key][old]
             if not self.step_plant():
+                self.monitor(force=True)
                 return
             t1 = time.perf_counter()
+            self.awaiting = set(self.due())
             self.publish_tick()
             t2 = time.perf_counter()
             self.physics_s += t1 - t0
@@ -254,7 +346,10 @@ class PlantNode(LtvNode):
         timer = self.wall_timer(self.base_period, on_timer)
         while not stop["flag"] and not finished["flag"]:
             executor.spin_once(timeout_sec=0.1)
+            if self.monitor():
+                break
         timer.cancel()
+        self.monitor(force=True)
 
     def shutdown(self) -> None:
         pass
@@ -272,6 +367,12 @@ class PlantNode(LtvNode):
             "touchdown": None if td is None else {"time_s": td.time_s, "state": list(td.state)},
             "max_accel_mps2": self.max_acc,
             "failsafe_at_s": self.failsafe_at,
+            "intrusion": self.intrusion,
+            "allow_foreign": self.allow_foreign,
+            "foreign_endpoints": self.foreign_endpoints,
+            "extra_subscribers": self.extra_subscribers,
+            "endpoints": None if self.endpoints is None else {
+                name: {k: sorted(set(v.values())) for k, v in ends.items()} for name, ends in self.endpoints.items()},
             "abort_reason": self.abort_reason,
             "completed": self.done,
             "physics_s": self.physics_s,

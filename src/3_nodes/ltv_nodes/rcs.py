@@ -1,17 +1,22 @@
 """ROS 2 node of the PWPF RCS driver: a thin adapter around :class:`ltv_rcs.pwpf.PwpfModulator`.
 
-At each tick where it is due (from /clock in lockstep, its wall timer in real
-time) it modulates the roll signal of the latest GNC command -- in lockstep,
-of the command of that very tick when the GNC is due too -- and publishes the
-four thruster states and delta_l.
+At each tick where it is due (from the stamps of the truth state in lockstep,
+its wall timer in real time) it modulates the roll signal of the latest GNC
+command -- in lockstep, of the command of that very tick when the GNC is due
+too -- and publishes the four thruster states and delta_l.
+
+Exact acceptance (lockstep): the truth stamps must follow one another tick by
+tick (anything else is rejected); a command is accepted only for a GNC tick
+whose truth the driver has seen and that it has not consumed yet, once.  A
+rejected message answers nothing.  The driver does not read /clock.
 """
 from __future__ import annotations
 
 import sys
 
 from ltv_nodes.runtime import LOCKSTEP, LtvNode, main_for
-from ltv_msgs_py.contract import COMMAND, STAMP_INDEX, THRUSTERS, MalformedMessage
-from ltv_msgs_py.ros import array_message, checked_tick, from_stamp, read_array, tick_of
+from ltv_msgs_py.contract import COMMAND, STAMP_INDEX, THRUSTERS, TRUTH, MalformedMessage
+from ltv_msgs_py.ros import array_message, checked_tick, read_array
 
 
 class RcsNode(LtvNode):
@@ -26,12 +31,14 @@ class RcsNode(LtvNode):
         gmax = self.system.plant.model.actuators.gimbal_max_rad
         self.ranges = {"gimbal_n_cmd": (-gmax, gmax), "gimbal_m_cmd": (-gmax, gmax)}
         self.pub = {"thrusters": self.publisher("thrusters")}
-        self.commands: dict[int, float | None] = {}
+        self.commands: dict[int, float] = {}
         self.roll_cmd = 0.0
         self.pending: list[int] = []
+        self.next_truth = 0  # the next truth tick expected
+        self.next_command = 0  # the first GNC tick whose command is not consumed yet
+        if self.mode == LOCKSTEP:  # truth first: the wait-set executor serves subscriptions in this order
+            self.subscription("truth", self.on_truth)
         self.subscription("command", self.on_command)
-        if self.mode == LOCKSTEP:
-            self.subscription("clock", self.on_clock)
 
     def on_command(self, msg) -> None:
         try:
@@ -40,33 +47,44 @@ class RcsNode(LtvNode):
             k = checked_tick(v[STAMP_INDEX], self.base_period, COMMAND.name)
         except MalformedMessage as exc:
             self.reject("command", exc)
-            try:  # the tick is answered, the roll signal is held
-                k = tick_of(float(msg.data[STAMP_INDEX]), self.base_period)
-            except Exception:  # noqa: BLE001
-                return
-            value = None
+            return
         if self.mode != LOCKSTEP:
-            if value is not None:
-                self.roll_cmd = value
+            self.roll_cmd = value
+            return
+        if k % self.n_gnc or k < self.next_command or k in self.commands:
+            self.reject("command", f"command for tick {k}: not a GNC tick, or already answered", "duplicate"
+                        if (k % self.n_gnc == 0) else "off_tick")
+            return
+        if k >= self.next_truth:  # a stamp the plant has not reached (as far as this node has seen)
+            self.reject("command", f"command for tick {k} before the truth of that tick", "off_tick")
             return
         self.commands[k] = value
         self.drain()
 
-    def on_clock(self, msg) -> None:
-        k = tick_of(from_stamp(msg.clock), self.base_period)
+    def on_truth(self, msg) -> None:
+        try:
+            k = checked_tick(read_array(TRUTH, msg)[STAMP_INDEX], self.base_period, TRUTH.name)
+        except MalformedMessage as exc:
+            self.reject("truth", exc)
+            return
+        if k != self.next_truth:
+            self.reject("truth", f"truth for tick {k}, expected tick {self.next_truth}",
+                        "duplicate" if k < self.next_truth else "off_tick")
+            return
+        self.next_truth += 1
         if k % self.n_rcs == 0:
             self.pending.append(k)
             self.drain()
 
     def drain(self) -> None:
+        """Step every pending RCS tick whose GNC commands (every GNC tick up to it) have arrived."""
         while self.pending:
             k = self.pending[0]
-            if k % self.n_gnc == 0:
-                if k not in self.commands:
+            while self.next_command <= k:
+                if self.next_command not in self.commands:
                     return
-                value = self.commands.pop(k)
-                if value is not None:
-                    self.roll_cmd = value
+                self.roll_cmd = self.commands.pop(self.next_command)
+                self.next_command += self.n_gnc
             self.pending.pop(0)
             self.step(k * self.base_period)
 
@@ -78,6 +96,11 @@ class RcsNode(LtvNode):
         """Real time: step on the latest roll command, on the RCS's own clock."""
         self.step(self.realtime_t)
         self.realtime_t += self.rcs.period_s
+
+    def result(self) -> dict:
+        out = super().result()
+        out.update({"next_truth_tick": self.next_truth, "next_command_tick": self.next_command})
+        return out
 
 
 def main(argv=None) -> int:

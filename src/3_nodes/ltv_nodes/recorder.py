@@ -62,6 +62,8 @@ class RecorderNode(LtvNode):
         q = contract.QOS_LOCKSTEP
         self.counts: dict[str, int] = {}
         self.last_rx = time.monotonic()
+        self.bad_stamps: dict[str, int] = {}
+        self.write_errors = 0
         for topic in contract.DATA_TOPICS:
             self.writer.add_channel(topic.name, topic.type, qos_profiles_yaml(q.reliability, q.durability,
                                                                               q.history, q.depth))
@@ -76,7 +78,16 @@ class RecorderNode(LtvNode):
             log_ns = stamp_ns_from_cdr(topic.type, raw)
         except Exception:  # noqa: BLE001 - an undecodable message is still recorded, at receive time
             log_ns = now
-        self.writer.write(topic.name, raw, log_ns, now)
+        if not 0 <= log_ns < 2 ** 63:  # a negative or absurd stamp (-1 s, 1e12 s): recorded at receive time
+            log_ns = now
+            self.bad_stamps[topic.name] = self.bad_stamps.get(topic.name, 0) + 1
+        try:
+            self.writer.write(topic.name, bytes(raw), log_ns, now)
+        except Exception as exc:  # noqa: BLE001 - one message never stops the recording
+            self.write_errors += 1
+            if self.write_errors <= 3:
+                self.get_logger().error(f"recorder: could not record a message on {topic.name}: {exc!r}")
+            return
         self.counts[topic.name] = self.counts.get(topic.name, 0) + 1
         self.last_rx = time.monotonic()
 
@@ -92,7 +103,8 @@ class RecorderNode(LtvNode):
 
     def result(self) -> dict:
         out = super().result()
-        out.update({"output": self.path, "messages": self.counts})
+        out.update({"output": self.path, "messages": self.counts, "bad_stamps": self.bad_stamps,
+                    "write_errors": self.write_errors})
         return out
 
 

@@ -75,6 +75,9 @@ class LtvNode(Node):
         self.declare_parameter("disperse", False)
         self.declare_parameter("mode", LOCKSTEP)
         self.declare_parameter("run_dir", "")
+        # --allow-foreign: publishers that were not in the graph at the readiness handshake do not stop
+        # the run; their messages go through the same exact acceptance and are counted as foreign
+        self.declare_parameter("allow_foreign", False)
         scenario = self.get_parameter("scenario").value
         if not scenario:
             raise SystemExit(f"{self.get_name()}: parameter 'scenario' is required")
@@ -94,7 +97,15 @@ class LtvNode(Node):
         self._ready_pub = None
         self._ready_timer = None
         self.announcements = 0
+        self.allow_foreign = bool(self.get_parameter("allow_foreign").value)
         self.rejected: dict[str, int] = {}
+        self.rejected_kinds: dict[str, dict[str, int]] = {}  # key -> {malformed|off_tick|duplicate: n}
+        # messages that arrived while a publisher the node did not see at the flight start was matched
+        # on the topic (rclpy gives no publisher id per message, so these are "seen with a foreigner")
+        self.foreign: dict[str, int] = {}
+        self.foreign_publishers: dict[str, list[str]] = {}
+        self._trusted: dict[str, int] | None = None  # matched publishers per topic at the flight start
+        self._foreign_matched: dict[str, int] = {}
         self.timing: TimingStats | None = None
         self.done = False
         self.failure: BaseException | None = None  # set by a failing callback; the node then exits non-zero
@@ -134,11 +145,42 @@ class LtvNode(Node):
         return pub
 
     def subscription(self, key: str, callback, expect: int = 1, raw: bool = False):
-        """A subscription on a contract topic; ``expect`` matched publishers before the node is ready."""
-        sub = self.create_subscription(topic_class(key), contract.TOPIC[key].name, self.timed(callback), self.qos,
+        """A subscription on a contract topic; ``expect`` matched publishers before the node is ready.
+
+        Every message first goes through the foreign check: when more publishers are matched on the
+        topic than at the flight start, the message is counted in ``foreign`` (the callback still
+        applies the exact acceptance to it; the plant's graph monitor ends the run)."""
+        holder: list = []
+
+        def guarded(msg):
+            if self._trusted is not None and holder:
+                n = holder[0].get_publisher_count()
+                if n > self._trusted.get(key, n):
+                    self.note_foreign(key, n)
+            return callback(msg)
+
+        sub = self.create_subscription(topic_class(key), contract.TOPIC[key].name, self.timed(guarded), self.qos,
                                        raw=raw)
+        holder.append(sub)
         self._subs.append((key, sub, expect))
         return sub
+
+    def trust_current_publishers(self) -> None:
+        """Fix the publishers of the node's input topics: called when the flight starts."""
+        self._trusted = {k: s.get_publisher_count() for k, s, _n in self._subs}
+
+    def note_foreign(self, key: str, matched: int) -> None:
+        self.foreign[key] = self.foreign.get(key, 0) + 1
+        if self._foreign_matched.get(key) != matched:  # name the newcomers once per change
+            self._foreign_matched[key] = matched
+            name = contract.TOPIC[key].name
+            try:
+                names = sorted({_fqn(i) for i in self.get_publishers_info_by_topic(name)})
+            except Exception:  # noqa: BLE001 - a graph query must never kill the node
+                names = []
+            own = {f"/ltv_{r}" for r in contract.NODES}
+            self.foreign_publishers[name] = [n for n in names if n not in own] or ["(unnamed)"]
+            self.get_logger().error(f"unexpected publisher(s) on {name}: {self.foreign_publishers[name]}")
 
     def become_ready(self, timeout_s: float = 120.0) -> None:
         """Wait until every publisher and subscription of the node is matched (DDS discovery, both
@@ -213,6 +255,7 @@ class LtvNode(Node):
             if self._ready_timer is not None:
                 self.stop_announcing()
                 self.wait_for_late_readers()
+                self.trust_current_publishers()
             try:
                 return callback(*args)
             except Exception as exc:  # noqa: BLE001 - a failing callback ends the node, loudly
@@ -228,12 +271,17 @@ class LtvNode(Node):
 
         return wrapper
 
-    def reject(self, key: str, exc: MalformedMessage) -> None:
-        """Count (and log, rate-limited) a malformed message; it is never used."""
+    def reject(self, key: str, exc, kind: str = "malformed") -> None:
+        """Count (and log, rate-limited) a rejected message; it is never used and answers no tick.
+
+        ``kind``: ``malformed`` (violates the contract), ``off_tick`` (a valid message stamped for
+        another tick than the one the node waits for), ``duplicate`` (for a tick already answered)."""
         n = self.rejected.get(key, 0) + 1
         self.rejected[key] = n
-        if n <= 3 or n % 100 == 0:
-            self.get_logger().warning(f"rejected message #{n} on {contract.TOPIC[key].name}: {exc}")
+        kinds = self.rejected_kinds.setdefault(key, {})
+        kinds[kind] = kinds.get(kind, 0) + 1
+        if n <= 3 or n % 1000 == 0:
+            self.get_logger().warning(f"rejected message #{n} on {contract.TOPIC[key].name} ({kind}): {exc}")
 
     def ticks(self, rate_key: str) -> int:
         hz = self.cfg["rates"][rate_key]
@@ -247,8 +295,9 @@ class LtvNode(Node):
                 pass
 
     def result(self) -> dict:
-        out = {"node": self.role, "rejected": dict(self.rejected), "busy_s": self.busy_s, "callbacks": self.callbacks,
-               "ready_announcements": self.announcements}
+        out = {"node": self.role, "rejected": dict(self.rejected), "rejected_kinds": self.rejected_kinds,
+               "foreign": dict(self.foreign), "foreign_publishers": self.foreign_publishers,
+               "busy_s": self.busy_s, "callbacks": self.callbacks, "ready_announcements": self.announcements}
         if self.timing is not None:
             out["timing"] = self.timing.report()
         return out
@@ -263,6 +312,11 @@ class LtvNode(Node):
         tmp = path.with_suffix(".json.tmp")
         tmp.write_text(json.dumps(data, indent=2, allow_nan=True))
         os.replace(tmp, path)
+
+
+def _fqn(info) -> str:
+    ns = info.node_namespace.rstrip("/")
+    return f"{ns}/{info.node_name}"
 
 
 def make_executor():

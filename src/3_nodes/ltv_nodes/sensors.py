@@ -15,7 +15,7 @@ import sys
 from ltv_nodes.runtime import LOCKSTEP, LtvNode, main_for
 from ltv_msgs_py import contract
 from ltv_msgs_py.contract import TRUTH, WIND, MalformedMessage
-from ltv_msgs_py.ros import array_message, imu_message, pose_message, read_array, tick_of
+from ltv_msgs_py.ros import array_message, checked_tick, imu_message, pose_message, read_array
 from ltv_plant.environment import WindInputs
 from ltv_plant.sensors import SensorTruth
 
@@ -42,6 +42,7 @@ class SensorsNode(LtvNode):
             self.pub[key] = self.publisher(key, expect=len(contract.TOPIC[key].subscribers) - 1 + gnc_reads)
         self.subscription("truth", self.on_truth)
         self.latest = None
+        self.next_k = 0  # lockstep: the next truth tick expected
 
     def on_truth(self, msg) -> None:
         try:
@@ -49,8 +50,18 @@ class SensorsNode(LtvNode):
         except MalformedMessage as exc:
             self.reject("truth", exc)
             return
+        try:
+            k = checked_tick(values[STAMP], self.base_period, TRUTH.name)
+        except MalformedMessage as exc:
+            self.reject("truth", exc)
+            return
         if self.mode == LOCKSTEP:
-            k = tick_of(values[STAMP], self.base_period)
+            # exact acceptance: the truth stamps follow one another tick by tick
+            if k != self.next_k:
+                self.reject("truth", f"truth for tick {k}, expected tick {self.next_k}",
+                            "duplicate" if k < self.next_k else "off_tick")
+                return
+            self.next_k += 1
             if k % self.n_sens == 0:
                 self.sample(values)
         else:

@@ -29,6 +29,7 @@ from pathlib import Path
 
 import yaml
 
+from ltv_assembly.scenario import ScenarioError
 from ltv_msgs_py import contract
 
 FASTDDS_PROFILE = Path(contract.__file__).with_name("fastdds_localhost.xml")
@@ -57,20 +58,58 @@ def extra_nodes(nodes: dict):
         _EXTRA_NODES.update(saved)
 
 
-LOCK_DIR = Path(tempfile.gettempdir()) / "ltv-domains"
+class LeaseError(ScenarioError):
+    """No ROS_DOMAIN_ID could be leased (all held, or the lock folder is unusable): bad input, exit 2."""
+
+
+def lock_dir() -> Path:
+    """The per-user folder of the domain locks: $XDG_RUNTIME_DIR/ltv-domains, else
+    <tmp>/ltv-domains-<uid>; created with mode 0700 and refused when another user owns it or
+    others can write to it (one local user must not be able to block another's runs)."""
+    override = os.environ.get("LTV_LOCK_DIR")
+    xdg = os.environ.get("XDG_RUNTIME_DIR")
+    if override:
+        path = Path(override)
+    elif xdg and os.path.isdir(xdg):
+        path = Path(xdg) / "ltv-domains"
+    else:
+        path = Path(tempfile.gettempdir()) / f"ltv-domains-{os.getuid()}"
+    try:
+        path.mkdir(mode=0o700, parents=True, exist_ok=True)
+        st = os.lstat(path)
+    except OSError as exc:
+        raise LeaseError(f"domain lock folder {path}: {exc.strerror or exc}") from None
+    import stat
+
+    if not stat.S_ISDIR(st.st_mode):
+        raise LeaseError(f"domain lock folder {path}: exists and is not a folder")
+    if st.st_uid != os.getuid():
+        raise LeaseError(f"domain lock folder {path}: owned by another user (uid {st.st_uid})")
+    if st.st_mode & 0o022:
+        try:
+            os.chmod(path, 0o700)
+        except OSError as exc:
+            raise LeaseError(f"domain lock folder {path}: writable by others and cannot be fixed: {exc}") from None
+    return path
 
 
 class DomainLease:
     """An exclusive ROS_DOMAIN_ID for this run, held by a file lock (released when the run ends)."""
 
     def __init__(self, preferred: int | None = None):
-        LOCK_DIR.mkdir(parents=True, exist_ok=True)
+        folder = lock_dir()
         ids = list(range(*DOMAIN_RANGE))
         random.Random(os.getpid() ^ time.time_ns()).shuffle(ids)
         if preferred is not None:
             ids.insert(0, preferred)
+        errors = []
         for domain in ids:
-            fh = open(LOCK_DIR / f"{domain}.lock", "w")
+            try:
+                fd = os.open(folder / f"{domain}.lock", os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW, 0o600)
+            except OSError as exc:
+                errors.append(f"{domain}.lock: {exc.strerror}")
+                continue
+            fh = os.fdopen(fd, "w")
             try:
                 fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
             except OSError:
@@ -78,7 +117,9 @@ class DomainLease:
                 continue
             self.domain, self._fh = domain, fh
             return
-        raise RuntimeError(f"no free ROS_DOMAIN_ID in {DOMAIN_RANGE}")
+        detail = f" ({errors[0]})" if errors else ""
+        raise LeaseError(f"no free ROS_DOMAIN_ID in {DOMAIN_RANGE[0]}..{DOMAIN_RANGE[1] - 1}: every one is held by "
+                         f"another run of this user (locks in {folder}){detail}")
 
     def release(self) -> None:
         try:
@@ -171,7 +212,8 @@ class Monitor:
 def run_graph(cfg: dict, run_dir: Path, seed: int, mode: str = "lockstep", gnc: str = "builtin",
               gnc_cmd: str | None = None, disperse: bool = False, gnc_timeout_s: float = 5.0,
               gnc_wait_s: float = 60.0, progress=None, domain: int | None = None,
-              extra_params: dict | None = None, extra_nodes: dict | None = None) -> GraphResult:
+              extra_params: dict | None = None, extra_nodes: dict | None = None,
+              allow_foreign: bool = False) -> GraphResult:
     """Fly ``cfg`` through the node graph; return what each node reported.
 
     ``extra_nodes`` (name -> argv list, shell string, or a callable ``f(run_dir)``
@@ -183,18 +225,25 @@ def run_graph(cfg: dict, run_dir: Path, seed: int, mode: str = "lockstep", gnc: 
     the recorder has written node-recorder.json), so they can drain until they
     hold every message the recorder holds."""
     extras = dict(_EXTRA_NODES) if extra_nodes is None else dict(extra_nodes)
-    run_dir.mkdir(parents=True, exist_ok=True)
+    lease = DomainLease(domain)  # before the run folder: an exhausted lease leaves nothing behind
+    try:
+        run_dir.mkdir(parents=True, exist_ok=True)
+    except BaseException:
+        lease.release()
+        raise
     logs = run_dir / "logs"
     logs.mkdir(exist_ok=True)
     scenario_path = run_dir / "scenario.yaml"
     dump_scenario(cfg, scenario_path)
-    lease = DomainLease(domain)
     env = ros_environment(lease.domain)
     env["LTV_SCENARIO"] = str(scenario_path)
     env["LTV_RUN_DIR"] = str(run_dir)
     params = {"scenario": str(scenario_path), "seed": seed, "disperse": disperse, "mode": mode,
               "run_dir": str(run_dir), "gnc": "builtin" if gnc == "builtin" and not gnc_cmd else "external",
-              "use_sim_time": mode == "lockstep" and os.environ.get("LTV_SIM_TIME", "1") == "1"}
+              # no node depends on /clock (they run on their inputs' stamps), so a foreign /clock
+              # cannot stall or kill one; LTV_SIM_TIME=1 brings rclpy's time source back
+              "use_sim_time": mode == "lockstep" and os.environ.get("LTV_SIM_TIME", "0") == "1",
+              "allow_foreign": bool(allow_foreign)}
     plant_params = {"gnc_timeout_s": gnc_timeout_s,
                     "startup_timeout_s": gnc_wait_s if gnc != "builtin" or gnc_cmd else 120.0}
     if extras:  # observers announce themselves on /ltv/sync/ready; the plant waits for them
@@ -229,7 +278,10 @@ def run_graph(cfg: dict, run_dir: Path, seed: int, mode: str = "lockstep", gnc: 
         if gnc_cmd:
             start("gnc_external", gnc_cmd, shell=True)
         start("plant", node_argv("plant", plant_params))
-        (run_dir / "pids.json").write_text(json.dumps({n: p.pid for n, p in procs.items()}, indent=1))
+        pids = run_dir / "pids.json"  # readable by this user only: it tells where the run is
+        fd = os.open(pids, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o600)
+        with os.fdopen(fd, "w") as fh:
+            fh.write(json.dumps({n: p.pid for n, p in procs.items()}, indent=1))
         if gnc == "external" and not gnc_cmd and progress is not None:
             progress(None, f"waiting up to {gnc_wait_s:g} s for an external GNC on {contract.TOPIC['command'].name} "
                            f"(ROS_DOMAIN_ID={lease.domain}, see docs/interface.md)")

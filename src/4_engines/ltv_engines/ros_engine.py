@@ -7,7 +7,7 @@ from pathlib import Path
 
 from ltv_assembly.build import build
 from ltv_engines.inprocess import FlightResult
-from ltv_engines.summary import flight_status, summarise
+from ltv_engines.summary import flight_status, honest_ending, summarise
 from ltv_plant.plant import PlantState, Touchdown
 
 from .orchestrator import GraphResult, run_graph
@@ -41,6 +41,23 @@ def summarise_graph(cfg: dict, seed: int, graph: GraphResult, mode: str, gnc: st
         summary["failsafe_at_s"] = plant["failsafe_at_s"]
     if graph.failed_node or graph.interrupted or (plant is not None and not plant.get("completed")):
         summary["status"] = "aborted"
+    nodes = {n: d for n, d in graph.nodes.items() if d}
+    foreign_messages = {n: d.get("foreign", {}) for n, d in nodes.items() if d.get("foreign")}
+    foreign_publishers = sorted({p for d in nodes.values() for ps in (d.get("foreign_publishers") or {}).values()
+                                 for p in ps})
+    intrusion = (plant or {}).get("intrusion")
+    allow_foreign = bool((plant or {}).get("allow_foreign"))
+    if intrusion is None and foreign_messages and not allow_foreign:
+        # a foreigner that came and went between two looks of the plant's monitor: the nodes saw it
+        node, counts = next(iter(foreign_messages.items()))
+        topic = next(iter(counts))
+        from ltv_msgs_py import contract
+
+        intrusion = {"node": ", ".join(foreign_publishers) or "(left the graph)", "topic": contract.TOPIC[topic].name,
+                     "t_s": None, "seen_by": node}
+    if intrusion is not None:
+        summary["status"] = "intrusion"
+    summary["intrusion"] = intrusion
     summary.update({
         "mode": mode,
         "gnc": gnc,
@@ -50,13 +67,20 @@ def summarise_graph(cfg: dict, seed: int, graph: GraphResult, mode: str, gnc: st
         "failure": graph.failure or (plant or {}).get("abort_reason"),
         "exit_codes": graph.exit_codes,
         "rejected_messages": {n: d.get("rejected", {}) for n, d in graph.nodes.items() if d},
+        "rejected_kinds": {n: d.get("rejected_kinds", {}) for n, d in nodes.items() if d.get("rejected_kinds")},
+        "allow_foreign": allow_foreign,
+        "foreign_publishers": [{k: e[k] for k in ("node", "topic", "t_s", "at_handshake")}
+                               for e in (plant or {}).get("foreign_endpoints", [])],
+        "foreign_messages": foreign_messages,
+        "extra_subscribers": sorted({f"{e['node']} on {e['topic']}" for e in (plant or {}).get("extra_subscribers", [])}),
+        "endpoints": (plant or {}).get("endpoints"),
         "recorded_messages": (graph.nodes.get("recorder") or {}).get("messages"),
         "recording": str(graph.run_dir / "run.mcap"),
     })
     timing = {n: d["timing"] for n, d in graph.nodes.items() if d and "timing" in d}
     if timing:
         summary["timing"] = timing
-    return summary
+    return honest_ending(summary)
 
 
 def progress_printer(stream=sys.stderr):

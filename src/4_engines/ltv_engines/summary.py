@@ -15,7 +15,22 @@ from ltv_plant.dynamics import IDX
 from ltv_assembly.build import System
 from .inprocess import HISTORY_FIELDS, FlightResult
 
-STATUSES = ("landed", "crashed", "fuel_exhausted", "timeout", "aborted")
+STATUSES = ("landed", "crashed", "fuel_exhausted", "timeout", "aborted", "gnc_timeout", "intrusion")
+
+
+def honest_ending(summary: dict) -> dict:
+    """A flight that did not land has no touchdown and no landing error: the contact with the ground
+    (a crash, the fall after the failsafe, an aborted run) is reported as ``impact``, with its own
+    distance from the target; ``landing_error_m`` is null, so no gate can pass on it."""
+    if summary.get("status") != "landed" and summary.get("touchdown") is not None:
+        impact = dict(summary["touchdown"])
+        if summary.get("landing_error_m") is not None:
+            impact["distance_from_target_m"] = summary["landing_error_m"]
+        summary["impact"] = impact
+        summary["touchdown"] = None
+        summary["landing_error_m"] = None
+    summary.setdefault("impact", None)
+    return summary
 
 
 def flight_status(system: System, result: FlightResult) -> str:
@@ -63,7 +78,7 @@ def summarise(cfg: dict, system: System, result: FlightResult, engine: str, seed
         h = result.history
         lateral = {"max_lateral_deviation_m": float(abs(h[:, HISTORY_FIELDS.index("z")]).max()),
                    "max_lateral_speed_mps": float(abs(h[:, HISTORY_FIELDS.index("vz")]).max())}
-    return {**lateral, 
+    return honest_ending({**lateral,
         "scenario": cfg["name"],
         "scenario_file": cfg.get("source"),
         "engine": engine,
@@ -79,7 +94,7 @@ def summarise(cfg: dict, system: System, result: FlightResult, engine: str, seed
         "real_time_factor": result.sim_time_s / result.wall_time_s if result.wall_time_s > 0 else None,
         "dispersion": {"cd": system.dispersion.cd, "focus": system.dispersion.focus,
                        "mass": system.dispersion.mass, "inertia": system.dispersion.inertia},
-    }
+    })
 
 
 def default_run_dir(scenario_name: str, root: str | Path = "runs") -> Path:

@@ -97,7 +97,7 @@ def violations(summary: dict) -> list[str]:
     st = summary["status"]
     if st == "fuel_exhausted":
         out.append("fuel")
-    td = summary.get("touchdown")
+    td = summary.get("touchdown") or summary.get("impact")
     if st == "crashed" or (td is not None and td["speed_mps"] > V_FINAL_MAX_MPS and st != "fuel_exhausted"):
         out.append("V_final")
     acc = summary.get("max_accel_mps2")
@@ -250,8 +250,8 @@ def search(cfg: dict, kind: str, points: list[Point], candidates: int = 8, round
                             "braking_rule": p.rule, "braking_altitude_m": p.braking_altitude_m,
                             "status": s["status"],
                             "feasible": not viol, "violations": "+".join(viol),
-                            "T_s": (s.get("touchdown") or {}).get("time_s"),
-                            "V_mps": (s.get("touchdown") or {}).get("speed_mps"),
+                            "T_s": (s.get("touchdown") or s.get("impact") or {}).get("time_s"),
+                            "V_mps": (s.get("touchdown") or s.get("impact") or {}).get("speed_mps"),
                             "max_accel_mps2": s.get("max_accel_mps2"), "fuel_used_kg": s.get("fuel_used_kg")})
         redo = False
         for (p, v), s_ in zip(jobs, summaries):
@@ -364,7 +364,7 @@ def _result(cfg, kind, points, braking_rule, candidates, rounds, wall) -> dict:
         chosen.append((best, {q.rule: q.best for q in ps}))
     for p, per_rule in chosen:
         s = p.best_summary or {}
-        td = s.get("touchdown") or {}
+        td = s.get("touchdown") or s.get("impact") or {}
         limiting = "+".join(p.bad_violations) if p.bad is not None else "none found (upper bound of the search)"
         if p.best is None and p.bad is not None:
             limiting = "+".join(p.bad_violations) + " (at every value tried)"

@@ -136,7 +136,7 @@ def _row(cfg: dict, system, result, seed: int, member: int, engine: str) -> dict
 
 
 def _row_from_summary(s: dict, member: int) -> dict:
-    td = s.get("touchdown") or {}
+    td = s.get("touchdown") or s.get("impact") or {}  # a crashed member's row keeps its impact
     d = s.get("dispersion") or {}
 
     def num(v):

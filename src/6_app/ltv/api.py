@@ -59,6 +59,7 @@ FLIGHT_OPTIONS = {
     "gnc_wait_s": 60.0,  # how long the plant waits for an external GNC to appear
     "progress": False,  # True: progress line on stderr; or an engine progress callback
     "domain": None,  # preferred ROS_DOMAIN_ID (ros engine; a free one is leased otherwise)
+    "allow_foreign": False,  # True: foreign publishers do not stop the run (test harnesses; docs/trust.md)
 }
 """The keyword ``**options`` that :func:`fly` accepts, with their defaults."""
 
@@ -297,6 +298,45 @@ def _check_seed(seed: int) -> int:
     return seed
 
 
+_OPTION_FLAGS = {"gnc_timeout_s": "--gnc-timeout", "gnc_wait_s": "--gnc-wait"}
+
+
+def _check_number(name: str, value, lo: float, hi: float) -> float:
+    """A finite number in [lo, hi], else ScenarioError naming the option."""
+    flag = _OPTION_FLAGS.get(name, name)
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
+            or not lo <= value <= hi:
+        raise ScenarioError(f"{flag}: {_excerpt(value)} is out of range; allowed a number from {lo:g} to {hi:g} s")
+    return float(value)
+
+
+def _excerpt(value, limit: int = 60) -> str:
+    text = repr(value)
+    return text if len(text) <= limit else text[:limit] + "..."
+
+
+def check_out_dir(path: Path) -> None:
+    """``--out``: a folder that can be created (or an existing folder), checked before anything runs."""
+    text = str(path)
+    if not text or len(text) > 4096 or "\x00" in text:
+        raise ScenarioError(f"--out: {_excerpt(text)} is not a usable path")
+    if path.exists() and not path.is_dir():
+        raise ScenarioError(f"--out: {_excerpt(text)} exists and is not a folder")
+    parent = path
+    while not parent.exists():
+        parent = parent.parent
+    if not parent.is_dir():
+        raise ScenarioError(f"--out: {_excerpt(str(parent))} is not a folder")
+    import os
+
+    resolved = str(parent.resolve())
+    if resolved == "/proc" or resolved.startswith(("/proc/", "/sys/", "/dev/")) or resolved in ("/sys", "/dev"):
+        raise ScenarioError(f"--out: {_excerpt(text)} is under {resolved.split('/')[1] and '/' + resolved.split('/')[1]}, "
+                            "not a place for a run folder")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise ScenarioError(f"--out: {_excerpt(str(parent))} is not writable")
+
+
 # -- flying -----------------------------------------------------------------------
 def _inprocess_progress(t, x, phase, wall):
     from ltv_gnc.guidance import Phase
@@ -339,7 +379,10 @@ def fly(scenario: str | Path | Mapping[str, Any], gnc_cmd: str | None = None, se
     **options:
         ``gnc`` (``"builtin"`` or ``"external"``: wait for a GNC started elsewhere),
         ``gnc_timeout_s`` (5), ``gnc_wait_s`` (60), ``progress`` (False; True prints
-        a progress line on stderr), ``domain`` (preferred ROS_DOMAIN_ID).
+        a progress line on stderr), ``domain`` (preferred ROS_DOMAIN_ID),
+        ``allow_foreign`` (False; True: a foreign publisher on a contract topic is
+        recorded and its messages go through the exact acceptance instead of
+        stopping the run as ``intrusion``, see docs/trust.md).
 
     Raises :class:`ScenarioError` on bad input, before anything is started.
     The result is returned whatever the outcome of the flight (crash, timeout,
@@ -355,6 +398,8 @@ def fly(scenario: str | Path | Mapping[str, Any], gnc_cmd: str | None = None, se
         raise ScenarioError(f"mode: {mode!r} is not one of {', '.join(MODES)}")
     if opts["gnc"] not in ("builtin", "external"):
         raise ScenarioError(f"gnc: {opts['gnc']!r} is not one of builtin, external")
+    for name, lo, hi in (("gnc_timeout_s", 0.05, 3600.0), ("gnc_wait_s", 1.0, 86400.0)):
+        _check_number(name, opts[name], lo, hi)
     cfg = resolve_scenario(scenario, overrides)
     seed = _check_seed(cfg["run"]["seed"] if seed is None else seed)
     if engine != "ros" and (opts["gnc"] != "builtin" or gnc_cmd or mode != "lockstep"):
@@ -362,6 +407,7 @@ def fly(scenario: str | Path | Mapping[str, Any], gnc_cmd: str | None = None, se
     from ltv_engines.summary import default_run_dir, write_atomic
 
     run_dir = Path(out) if out else default_run_dir(cfg["name"])
+    check_out_dir(run_dir)
     progress = opts["progress"]
     if engine == "inprocess":
         from ltv_assembly.build import build
@@ -382,7 +428,7 @@ def fly(scenario: str | Path | Mapping[str, Any], gnc_cmd: str | None = None, se
         callback = progress_printer() if progress is True else (progress or None)
         graph = run_graph(cfg, run_dir, seed, mode=mode, gnc=opts["gnc"], gnc_cmd=gnc_cmd, disperse=disperse,
                           gnc_timeout_s=opts["gnc_timeout_s"], gnc_wait_s=opts["gnc_wait_s"], progress=callback,
-                          domain=opts["domain"])
+                          domain=opts["domain"], allow_foreign=bool(opts["allow_foreign"]))
         if progress is True:
             sys.stderr.write("\n")
         summary = summarise_graph(cfg, seed, graph, mode, "external" if gnc_cmd else opts["gnc"], disperse)

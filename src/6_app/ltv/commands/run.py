@@ -33,7 +33,8 @@ def cmd_run(args) -> int:
     with rerun_live(args) as live:  # --rerun / --serve: a Rerun bridge node joins the graph
         result = fly(args.scenario, gnc_cmd=args.gnc_cmd, seed=args.seed, engine=args.engine, out=args.out,
                      mode=args.mode, overrides=parse_set(args.set), disperse=args.disperse, gnc=args.gnc,
-                     gnc_timeout_s=args.gnc_timeout, gnc_wait_s=args.gnc_wait, progress=not args.quiet)
+                     gnc_timeout_s=args.gnc_timeout, gnc_wait_s=args.gnc_wait, progress=not args.quiet,
+                     allow_foreign=args.allow_foreign)
     summary, run_dir = result.summary, result.run_dir
     if args.engine == "ros" and summary.get("failure"):
         print(f"error: {summary['failure']} (logs in {run_dir / 'logs'})", file=sys.stderr)
@@ -75,6 +76,10 @@ def add_parser(sub) -> None:
                    help="watchdog: failsafe after S seconds without GNC commands (default 5)")
     r.add_argument("--gnc-wait", type=float, default=60.0, metavar="S",
                    help="how long to wait for an external GNC to appear (default 60)")
+    r.add_argument("--allow-foreign", action="store_true",
+                   help="ros engine, for test harnesses that inject on purpose: a publisher that was not in the "
+                        "graph at the readiness handshake does not stop the run as 'intrusion'; its messages go "
+                        "through the exact acceptance and are counted as foreign (docs/trust.md)")
     r.add_argument("--out", help="run folder (default runs/<scenario>-<timestamp>/)")
     r.add_argument("--seed", type=int, help="random seed (default: the scenario's run.seed)")
     r.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE", help="override a scenario value")
