@@ -244,13 +244,20 @@ def test_cli_exit_codes(tmp_path, capsys):
     assert ltv(CASE1, "--engine", "inprocess", "--quiet", "--out", str(tmp_path / "a"), *CRASH) == 1
     out = capsys.readouterr().out
     assert out.startswith("crashed: ") and f"run folder: {tmp_path / 'a'}" in out
-    # with --assert the exit code is the gates' one: 0 when they hold, even if the flight crashed
+    # issue 11 (honest endings): a flight that did not land fails every --assert, even those that hold,
+    # unless one asserts on status explicitly; the impact is not a touchdown
     assert ltv(CASE1, "--engine", "inprocess", "--quiet", "--out", str(tmp_path / "b"), *CRASH,
-               "--assert", "touchdown.time_s > 0", "--assert", "max_accel_mps2 < 100") == 0
+               "--assert", "impact.time_s > 0", "--assert", "max_accel_mps2 < 100") == 1
+    out = capsys.readouterr().out
+    assert "gates: 2/3 passed" in out and "FAIL   status == landed: the flight did not land (status crashed)" in out
+    summary = json.loads((tmp_path / "b" / "summary.json").read_text())
+    assert summary["touchdown"] is None and summary["landing_error_m"] is None and summary["impact"]["speed_mps"] > 2
+    assert ltv(CASE1, "--engine", "inprocess", "--quiet", "--out", str(tmp_path / "b2"), *CRASH,
+               "--assert", "status==crashed", "--assert", "impact.speed_mps > 2") == 0
     assert "gates: 2/2 passed" in capsys.readouterr().out
     assert ltv(CASE1, "--engine", "inprocess", "--quiet", "--out", str(tmp_path / "c"), *CRASH,
                "--assert", "touchdown.speed_mps<=2") == 1
-    assert "FAIL   touchdown.speed_mps <= 2" in capsys.readouterr().out
+    assert "ERROR  touchdown.speed_mps <= 2: touchdown.speed_mps: no value (touchdown is null)" in capsys.readouterr().out
     # --junit alone: the report is written, the exit code stays that of the flight
     assert ltv(CASE1, "--engine", "inprocess", "--quiet", "--out", str(tmp_path / "d"), *CRASH,
                "--junit", str(tmp_path / "d.xml")) == 1

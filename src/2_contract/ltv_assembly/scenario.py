@@ -23,6 +23,68 @@ class ScenarioError(ValueError):
     """A scenario that cannot be flown; the message names the key and the allowed values."""
 
 
+MAX_FILE_BYTES = 1 << 20
+"""A scenario file is at most 1 MiB (the defaults fill about 4 kB)."""
+MAX_DEPTH = 20
+"""YAML nesting depth at most (a scenario needs 3: mapping, section, list)."""
+MAX_ALIASES = 50
+"""YAML aliases (*name) at most: a "billion laughs" document expands a few aliases exponentially."""
+EXCERPT_CHARS = 80
+
+
+def excerpt(value, limit: int = EXCERPT_CHARS) -> str:
+    """A short, bounded repr of ``value`` for an error message (never walks a huge or deep value)."""
+    import reprlib
+
+    r = reprlib.Repr()
+    r.maxlevel, r.maxlist, r.maxtuple, r.maxdict, r.maxset = 3, 6, 6, 4, 4
+    r.maxstring, r.maxother, r.maxlong = limit, limit, 40
+    text = r.repr(value)
+    return text if len(text) <= limit else text[:limit - 3] + "..."
+
+
+def _key_text(key) -> str:
+    return key[:40] + ("..." if len(key) > 40 else "") if isinstance(key, str) else excerpt(key, 40)
+
+
+class _BoundedLoader(yaml.SafeLoader):
+    """yaml.SafeLoader with a bounded nesting depth and number of aliases (no YAML bomb, no deep recursion)."""
+
+    def __init__(self, stream):
+        super().__init__(stream)
+        self._depth = 0
+        self._aliases = 0
+
+    def compose_node(self, parent, index):
+        if self.check_event(yaml.AliasEvent):
+            self._aliases += 1
+            if self._aliases > MAX_ALIASES:
+                raise ScenarioError(f"more than {MAX_ALIASES} YAML aliases (*name); a scenario needs none")
+        self._depth += 1
+        if self._depth > MAX_DEPTH:
+            raise ScenarioError(f"YAML nested deeper than {MAX_DEPTH} levels; a scenario needs 3")
+        try:
+            return super().compose_node(parent, index)
+        finally:
+            self._depth -= 1
+
+
+def safe_yaml(text: str, what: str):
+    """Parse ``text`` (a scenario or a --set value) with the bounded safe loader; ScenarioError on any problem."""
+    loader = _BoundedLoader(text)
+    try:
+        return loader.get_single_data()
+    except ScenarioError as exc:
+        raise ScenarioError(f"{what}: {exc}") from None
+    except yaml.YAMLError as exc:
+        first = str(exc).strip().splitlines()
+        raise ScenarioError(f"{what}: not valid YAML: {excerpt(' '.join(first[:3]), 160)}") from None
+    except RecursionError:
+        raise ScenarioError(f"{what}: YAML nested too deeply") from None
+    finally:
+        loader.dispose()
+
+
 @dataclass(frozen=True)
 class Field:
     default: Any
@@ -163,18 +225,21 @@ SCHEMA: dict[str, dict[str, Field]] = {
 }
 
 TOP_KEYS = ("name", "description", *SCHEMA)
+import re as _re
+
+_NAME = _re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]*")
 
 
 def _coerce(path: str, field: Field, value):
     def num(v):
         if isinstance(v, bool) or not isinstance(v, (int, float)):
-            raise ScenarioError(f"{path}: expected {field.allowed()}, got {v!r}")
+            raise ScenarioError(f"{path}: expected {field.allowed()}, got {excerpt(v)}")
         try:
             v = float(v)
         except OverflowError:  # a YAML integer beyond the float range
             v = math.inf if v > 0 else -math.inf
         if not math.isfinite(v):
-            raise ScenarioError(f"{path}: {v!r} is not finite; allowed {field.allowed()}")
+            raise ScenarioError(f"{path}: {excerpt(v)} is not finite; allowed {field.allowed()}")
         if (field.lo is not None and v < field.lo) or (field.hi is not None and v > field.hi):
             raise ScenarioError(f"{path}: {v:g} is out of range; allowed {field.allowed()}")
         return v
@@ -183,20 +248,20 @@ def _coerce(path: str, field: Field, value):
         return num(value)
     if field.kind == "int":
         if isinstance(value, bool) or not isinstance(value, int):
-            raise ScenarioError(f"{path}: expected {field.allowed()}, got {value!r}")
+            raise ScenarioError(f"{path}: expected {field.allowed()}, got {excerpt(value)}")
         num(value)
         return int(value)
     if field.kind == "bool":
         if not isinstance(value, bool):
-            raise ScenarioError(f"{path}: expected {field.allowed()}, got {value!r}")
+            raise ScenarioError(f"{path}: expected {field.allowed()}, got {excerpt(value)}")
         return value
     if field.kind == "str":
         if not isinstance(value, str) or (field.choices and value not in field.choices):
-            raise ScenarioError(f"{path}: expected {field.allowed()}, got {value!r}")
+            raise ScenarioError(f"{path}: expected {field.allowed()}, got {excerpt(value)}")
         return value
     n = 3 if field.kind == "vec3" else 2
     if not isinstance(value, (list, tuple)) or len(value) != n:
-        raise ScenarioError(f"{path}: expected {field.allowed()}, got {value!r}")
+        raise ScenarioError(f"{path}: expected {field.allowed()}, got {excerpt(value)}")
     return tuple(num(v) for v in value)
 
 
@@ -213,10 +278,16 @@ def validate(raw: Any, source: str = "scenario") -> dict:
     cfg["description"] = ""
     for key, value in raw.items():
         if key not in TOP_KEYS:
-            raise ScenarioError(f"{source}: unknown key '{key}'; allowed top-level keys: {', '.join(TOP_KEYS)}")
+            raise ScenarioError(f"{source}: unknown key '{_key_text(key)}'; allowed top-level keys: {', '.join(TOP_KEYS)}")
         if key in ("name", "description"):
             if not isinstance(value, str):
-                raise ScenarioError(f"{source}: {key}: expected a string, got {value!r}")
+                raise ScenarioError(f"{source}: {key}: expected a string, got {excerpt(value)}")
+            limit = 64 if key == "name" else 4096
+            if len(value) > limit:
+                raise ScenarioError(f"{source}: {key}: {len(value)} characters, at most {limit} allowed: {excerpt(value)}")
+            if key == "name" and not _NAME.fullmatch(value):
+                raise ScenarioError(f"{source}: name: {excerpt(value)} is not allowed; use letters, digits, '.', "
+                                    "'_' and '-' (it names the run folder)")
             cfg[key] = value
             continue
         if value is None:
@@ -226,7 +297,7 @@ def validate(raw: Any, source: str = "scenario") -> dict:
         for sub, v in value.items():
             if sub not in SCHEMA[key]:
                 raise ScenarioError(
-                    f"{source}: unknown key '{key}.{sub}'; allowed keys in '{key}': {', '.join(SCHEMA[key])}")
+                    f"{source}: unknown key '{key}.{_key_text(sub)}'; allowed keys in '{key}': {', '.join(SCHEMA[key])}")
             cfg[key][sub] = _coerce(f"{source}: {key}.{sub}", SCHEMA[key][sub], v)
     _cross_checks(cfg, source)
     return cfg
@@ -255,17 +326,36 @@ def _cross_checks(cfg: dict, source: str) -> None:
         if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
             raise ScenarioError(f"{source}: rates.{key}: {r[key]:g} Hz must divide rates.plant_hz ({base:g} Hz) "
                                 f"into a whole number of plant ticks")
+    n_sens, n_gnc = round(base / r["sensors_hz"]), round(base / r["gnc_hz"])
+    if n_gnc % n_sens:  # docs/interface.md: the sensors run on every GNC tick
+        raise ScenarioError(f"{source}: rates.sensors_hz: {r['sensors_hz']:g} Hz must be a whole multiple of "
+                            f"rates.gnc_hz ({r['gnc_hz']:g} Hz): the GNC needs a sensor reading on each of its ticks")
 
 
 def load(path: str | Path, overrides: dict | None = None) -> dict:
     """Read, merge ``overrides`` (same shape as the file) and validate a scenario file."""
     p = Path(path)
-    if not p.is_file():
-        raise ScenarioError(f"{path}: no such scenario file")
     try:
-        raw = yaml.safe_load(p.read_text()) or {}
-    except yaml.YAMLError as exc:
-        raise ScenarioError(f"{path}: not valid YAML: {exc}") from None
+        if not p.is_file():
+            raise ScenarioError(f"{excerpt(str(path))}: no such scenario file")
+        size = p.stat().st_size
+        if size > MAX_FILE_BYTES:
+            raise ScenarioError(f"{path}: {size} bytes; a scenario file is at most {MAX_FILE_BYTES} bytes")
+        with open(p, "rb") as fh:
+            data = fh.read(MAX_FILE_BYTES + 1)
+    except OSError as exc:
+        raise ScenarioError(f"{excerpt(str(path))}: cannot read the scenario file: {exc.strerror or exc}") from None
+    if len(data) > MAX_FILE_BYTES:
+        raise ScenarioError(f"{path}: a scenario file is at most {MAX_FILE_BYTES} bytes")
+    if b"\x00" in data:
+        raise ScenarioError(f"{path}: a binary file (NUL bytes; UTF-16?), not a YAML scenario; save it as UTF-8")
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ScenarioError(f"{path}: not UTF-8 text (byte 0x{data[exc.start]:02x} at offset {exc.start}); "
+                            "save the scenario as UTF-8") from None
+    raw = safe_yaml(text, str(path))
+    raw = {} if raw is None else raw
     if overrides:
         raw = merge(raw, overrides)
     cfg = validate(raw, str(path))

@@ -162,12 +162,14 @@ COMMAND = Layout("ltv_gnc_command", (
 
 STATUS = Layout("ltv_gnc_status", (
     _STAMP,
-    Element("phase", "1", "0 ascent, 1 horizontal, 2 descent, 3 braking, 4 touchdown"),
-    Element("vx_ref", "m/s", "shaped velocity reference"), Element("vy_ref", "m/s", ""),
-    Element("pitch_ref", "rad", "desired pitch (trim)"),
-    Element("throttle_trim", "1", "u_T0 of eq. (42)"), Element("gimbal_n_trim", "rad", "u_n0 of eq. (42)"),
-    Element("est_x", "m", "navigation estimate"), Element("est_y", "m", ""), Element("est_z", "m", ""),
-    Element("est_vx", "m/s", ""), Element("est_vy", "m/s", ""), Element("est_vz", "m/s", ""),
+    Element("phase", "1", "0 ascent, 1 horizontal, 2 descent, 3 braking, 4 touchdown", 0.0, 4.0),
+    Element("vx_ref", "m/s", "shaped velocity reference", -_V, _V), Element("vy_ref", "m/s", "", -_V, _V),
+    Element("pitch_ref", "rad", "desired pitch (trim)", -7.0, 7.0),
+    Element("throttle_trim", "1", "u_T0 of eq. (42)", -10.0, 10.0),
+    Element("gimbal_n_trim", "rad", "u_n0 of eq. (42)", -7.0, 7.0),
+    Element("est_x", "m", "navigation estimate", -_P, _P), Element("est_y", "m", "", -_P, _P),
+    Element("est_z", "m", "", -_P, _P),
+    Element("est_vx", "m/s", "", -_V, _V), Element("est_vy", "m/s", "", -_V, _V), Element("est_vz", "m/s", "", -_V, _V),
 ), "GNC internals, for logs and plots (optional for an external GNC)")
 
 THRUSTERS = Layout("ltv_rcs_thrusters", (

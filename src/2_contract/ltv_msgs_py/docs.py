@@ -51,11 +51,29 @@ off) and the run ends with status `gnc_timeout`.  In **real time** mode
 (`--mode realtime`) every node runs on wall-clock timers and the plant uses
 the latest command; the watchdog counts simulated time.
 
-A command that violates the contract (wrong layout label, wrong length, a
-stamp that is not on a plant tick, NaN, infinity, or a value outside its
-range) is **rejected and counted** (`rejected_messages` in `summary.json`);
-the previous valid command stays applied.  In lockstep a rejected command
-still answers its tick.
+A command that violates the contract (wrong layout label, wrong length,
+more than one layout dimension, `data_offset` not 0, a stamp that is
+negative, beyond 1e6 s or not on a plant tick, NaN, infinity, or a value
+outside its range) is **rejected and counted** (`rejected_messages` and
+`rejected_kinds` in `summary.json`).
+
+**Exact acceptance (lockstep).**  A node waiting for tick k accepts only the
+first valid message stamped for tick k on each topic it expects at k.
+Anything else -- a malformed message, one stamped for another tick (past or
+future), a second message for a tick already answered -- is rejected and
+counted and **answers nothing**: the node keeps waiting for the valid
+message.  So a rejected command never advances the flight, and the watchdog
+fires when no *valid* command arrives within `--gnc-timeout`, whatever else
+arrives.  Send exactly one command per GNC tick, with the tick's stamp.
+The built-in GNC clips what it sends to the accepted ranges.
+
+**Integrity.**  The publishers of every contract topic are fixed at the
+readiness handshake; a publisher that appears later on a contract topic
+(another node on the run's domain) stops the flight with status `intrusion`
+naming the node and the topic (`ltv run --allow-foreign` for test harnesses
+that inject on purpose).  Extra subscribers (viewers, `ros2 topic echo`) are
+allowed and listed in `summary.json` (`extra_subscribers`).  What this
+protects against, and what not, is in docs/trust.md.
 
 ## Ticks, rates and pairing
 
@@ -81,7 +99,12 @@ still answers its tick.
   instant is interpolated inside the step) and the run ends: status `landed`
   when the touchdown speed is at most `run.crash_speed_mps` (2 m/s), else
   `crashed`.  Other endings: `fuel_exhausted`, `timeout` (`run.timeout_s` of
-  simulated time), `gnc_timeout` (watchdog), `aborted` (a node died or Ctrl-C).
+  simulated time), `gnc_timeout` (watchdog), `intrusion` (a foreign publisher
+  on a contract topic), `aborted` (a node died or Ctrl-C).  Only a `landed`
+  flight has a `touchdown` and a `landing_error_m`; any other contact with the
+  ground is reported as `impact` (with its `distance_from_target_m`), and every
+  `--assert` fails on a flight that did not land unless one asserts on
+  `status` (e.g. `--assert status==gnc_timeout`).
 - The vehicle, the actuators (throttle lag 0.5 s, gimbal +-10 deg and
   120 deg/s by default), the mission (`mission`: speeds, altitude, distance,
   target) and the rates are in the resolved scenario file whose path is in
@@ -104,7 +127,11 @@ still answers its tick.
   Nose up (pitch 90 deg) is (0, 0, 0.70711, 0.70711).
 - Angles in radians, SI units everywhere.
 - Time: simulated seconds.  Imu and PoseStamped carry it in `header.stamp`;
-  every Float64MultiArray carries it in element 0, `stamp_s`.
+  every Float64MultiArray carries it in element 0, `stamp_s`.  Stamps are
+  never negative and at most 1e6 s.
+- Imu and PoseStamped values must be finite: body rates within +-1000 rad/s,
+  specific force within +-1e4 m/s^2, positions within +-1e7 m, quaternions of
+  unit norm (to 1e-3); anything else is rejected.
 - Float64MultiArray layout: exactly one `MultiArrayDimension` whose `label`
   is the layout label given below (layout name, a colon, then the element
   names joined by `|`), `size` = `stride` = number of elements, and
@@ -149,8 +176,9 @@ def render() -> str:
     out.append("\n## Nodes\n\n| node | role |\n|---|---|\n")
     for node, doc in contract.NODES.items():
         out.append(f"| {node} | {doc} |\n")
-    out.append("\n## Topics\n\nQoS of every topic: " + qos_line() + ".  (`/clock` is read by the nodes' time "
-               "sources with the standard best-effort clock QoS, which is compatible.)\n\n")
+    out.append("\n## Topics\n\nQoS of every topic: " + qos_line() + ".  (A node that reads `/clock` through "
+               "rclpy's time source uses the standard best-effort clock QoS, which is compatible; no node of the "
+               "graph depends on `/clock`.)\n\n")
     out.append("| topic | type | from | to | rate | frame | for a GNC |\n|---|---|---|---|---|---|---|\n")
     for topic in TOPICS:
         out.append(f"| `{topic.name}` | {topic.type} | {topic.publisher} | {', '.join(topic.subscribers)} | "

@@ -53,6 +53,9 @@ RUN_SUMMARY_PATHS = (
     # ros engine
     "mode", "gnc", "domain_id", "graph_wall_time_s", "failed_node", "failure", "failsafe_at_s",
     "exit_codes.*", "rejected_messages.*", "recorded_messages.*", "recording", "timing.*",
+    "impact", "impact.time_s", "impact.speed_mps", "impact.vertical_speed_mps", "impact.horizontal_speed_mps",
+    "impact.x_m", "impact.z_m", "impact.distance_from_target_m", "intrusion", "intrusion.*",
+    "rejected_kinds.*", "foreign_messages.*", "allow_foreign",
 )
 """The paths of a ``summary.json`` of ``ltv run`` (``.*``: any key below)."""
 
@@ -69,6 +72,7 @@ class Assertion:
     op: str
     threshold: float
     text: str
+    word: str | None = None  # ``status==landed``: == and != also compare with a bare word
 
     def __str__(self) -> str:
         return f"{self.path} {self.op} {self.number}"
@@ -79,7 +83,9 @@ class Assertion:
         m = _EXPR.match(self.text)
         return m.group("num") if m else f"{self.threshold:g}"
 
-    def holds(self, value: float) -> bool:
+    def holds(self, value) -> bool:
+        if self.word is not None:
+            return bool(OPS[self.op](str(value), self.word))
         return bool(OPS[self.op](value, self.threshold))
 
 
@@ -117,7 +123,10 @@ def parse_assertion(text: str) -> Assertion:
     try:
         value = float(num)
     except ValueError:
-        raise GateError(f"{text!r}: {num!r} is not a number") from None
+        if op in ("==", "!=") and re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", num):
+            return Assertion(path, op, math.nan, text.strip(), word=num)
+        raise GateError(f"{text[:80]!r}: {num[:40]!r} is not a number (== and != also take a word, "
+                        "e.g. status==landed)") from None
     if math.isnan(value):
         raise GateError(f"{text!r}: the threshold cannot be NaN")
     return Assertion(path, op, value, text.strip())
@@ -198,6 +207,11 @@ def evaluate(assertions: Iterable[Assertion], values: Mapping[str, Any]) -> list
             out.append(GateResult(a, "error", None, f"{a.path}: no value ({exc})"))
             continue
         x = _number(v)
+        if a.word is not None and v is not None and not isinstance(v, Mapping):
+            ok = a.holds(v)
+            out.append(GateResult(a, "pass" if ok else "fail", v,
+                                  f"{a.path} = {_show(v)}" + ("" if ok else f", expected {a.op} {a.word}")))
+            continue
         if v is None:
             out.append(GateResult(a, "error", None, f"{a.path} is null (not produced by this run)"))
         elif x is None:
@@ -264,7 +278,31 @@ def report_suite(results: list[GateResult], values: Mapping[str, Any], suite: st
                      properties=props, system_out=out)
 
 
-def apply_gates(args: argparse.Namespace, values: Mapping[str, Any], suite: str) -> int:
+def outcome_gate(assertions: list[Assertion], values: Mapping[str, Any], outcome: str) -> GateResult | None:
+    """The implicit gate of an honest ending: a flight that did not land (``outcome='run'``) or a campaign
+    with a member that did not land (``outcome='mc'``) fails every ``--assert`` run, unless one of the
+    assertions is on the outcome itself (``status`` for a run; ``failures``, ``landed`` or ``status`` for
+    a campaign).  None when the gate holds or the user gates the outcome explicitly."""
+    paths = {"run": ("status",), "mc": ("failures", "landed", "status")}[outcome]
+    if not assertions or any(a.path in paths for a in assertions):
+        return None
+    if outcome == "run":
+        status = values.get("status")
+        if status == "landed":
+            return None
+        a = Assertion("status", "==", math.nan, "status==landed", word="landed")
+        return GateResult(a, "fail", status, f"the flight did not land (status {status}); every --assert fails "
+                                             "unless one asserts on status explicitly, e.g. --assert status==" +
+                          str(status))
+    failures = values.get("failures")
+    if failures == 0:
+        return None
+    a = Assertion("failures", "==", 0.0, "failures==0")
+    return GateResult(a, "fail", failures, f"{failures} member(s) of the campaign did not land; every --assert "
+                                           "fails unless one asserts on failures (or landed) explicitly")
+
+
+def apply_gates(args: argparse.Namespace, values: Mapping[str, Any], suite: str, outcome: str | None = None) -> int:
     """Evaluate ``args.assertions`` against ``values``, print them, write ``args.junit``; return the exit code.
 
     0: every assertion holds (also when there is none); 1: one does not hold
@@ -277,6 +315,9 @@ def apply_gates(args: argparse.Namespace, values: Mapping[str, Any], suite: str)
         print(f"error: --assert {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
     results = evaluate(assertions, values)
+    implicit = outcome_gate(assertions, values, outcome) if outcome else None
+    if implicit is not None:
+        results.append(implicit)
     passed = [r for r in results if r.passed]
     for r in results:
         if r.outcome == "fail":

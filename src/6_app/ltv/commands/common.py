@@ -8,15 +8,24 @@ EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
 
 def parse_set(values: list[str]) -> dict:
     """``--set section.key=value`` (value parsed as YAML) into a nested override mapping."""
-    import yaml
+    import re
+
+    from ltv_assembly.scenario import excerpt, safe_yaml
 
     out: dict = {}
     for item in values or []:
-        if "=" not in item or "." not in item.split("=", 1)[0]:
-            raise ScenarioError(f"--set {item!r}: expected section.key=value, e.g. --set mission.speed_mps=12")
-        key, raw = item.split("=", 1)
+        if not isinstance(item, str) or len(item) > 10_000:
+            raise ScenarioError(f"--set {excerpt(item)}: expected section.key=value of at most 10000 characters")
+        key = item.split("=", 1)[0].strip()
+        if "=" not in item or not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*\.[A-Za-z_][A-Za-z0-9_]*", key):
+            raise ScenarioError(f"--set {excerpt(item)}: expected section.key=value, e.g. --set mission.speed_mps=12")
+        raw = item.split("=", 1)[1]
         section, sub = key.split(".", 1)
-        out.setdefault(section, {})[sub] = yaml.safe_load(raw)
+        value = safe_yaml(raw, f"--set {key}")
+        if isinstance(value, (dict, list)) and any(isinstance(v, (dict, list)) for v in
+                                                   (value.values() if isinstance(value, dict) else value)):
+            raise ScenarioError(f"--set {key}: {excerpt(value)}: a value is a number, a word or a flat list")
+        out.setdefault(section, {})[sub] = value
     return out
 
 

@@ -49,10 +49,8 @@ def cmd_mc(args) -> int:
                               plots=not args.no_plots)
     print(f"campaign folder: {out_dir}")
     code = EXIT_OK
-    if apply_gates is not None and getattr(args, "assertions", None):
-        code = apply_gates(args, mc.gate_values(summary), suite=cfg["name"])
-    elif apply_gates is not None and getattr(args, "junit", None):
-        code = apply_gates(args, mc.gate_values(summary), suite=cfg["name"])
+    if apply_gates is not None and (getattr(args, "assertions", None) or getattr(args, "junit", None)):
+        code = apply_gates(args, mc.gate_values(summary), suite=cfg["name"], outcome="mc")
     return code
 
 

@@ -42,7 +42,7 @@ def cmd_run(args) -> int:
     print(f"run folder: {run_dir}")
     code = result.exit_code
     if assertions or getattr(args, "junit", None):
-        gates = apply_gates(args, summary, "ltv.run")
+        gates = apply_gates(args, summary, "ltv.run", outcome="run")
         if assertions and code != EXIT_INTERRUPTED:
             code = gates
     live.finish(run_dir)  # tells where the .rrd is; with --serve keeps the viewer up until Ctrl-C
@@ -51,10 +51,17 @@ def cmd_run(args) -> int:
 
 def summary_line(summary: dict) -> str:
     td = summary["touchdown"]
+    impact = summary.get("impact")
     line = f"{summary['status']}: "
     if td:
         line += (f"T={td['time_s']:.2f} s  V={td['speed_mps']:.3f} m/s  X={td['x_m']:.3f} m  Z={td['z_m']:.3f} m  "
                  f"landing error {summary['landing_error_m']:.3f} m  ")
+    elif impact:
+        line += (f"impact at T={impact['time_s']:.2f} s  V={impact['speed_mps']:.3f} m/s  X={impact['x_m']:.3f} m  "
+                 f"Z={impact['z_m']:.3f} m (no touchdown, no landing error)  ")
+    if summary.get("intrusion"):
+        i = summary["intrusion"]
+        line += f"INTRUSION: {i['node']} on {i['topic']}  "
     if summary.get("max_accel_mps2") is not None:
         line += f"max accel {summary['max_accel_mps2']:.2f} m/s^2  "
     if summary.get("real_time_factor"):
