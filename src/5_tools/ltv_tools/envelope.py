@@ -270,18 +270,31 @@ def search(cfg: dict, kind: str, points: list[Point], candidates: int = 8, round
     return points
 
 
+MAX_POINTS = 200
+"""At most this many V (or H) values in one envelope."""
+
+
 def parse_list(text: str, what: str) -> list[float]:
     """'5,10,15' or 'start:stop:step' (stop included)."""
+    shown = repr(text) if len(text) <= 60 else repr(text[:57]) + "..."
     try:
+        if len(text) > 10_000:
+            raise ValueError
         if ":" in text:
             a, b, c = (float(x) for x in text.split(":"))
-            if c <= 0 or b < a:
+            if not all(map(math.isfinite, (a, b, c))) or c <= 0 or b < a:
                 raise ValueError
             n = int(math.floor((b - a) / c + 1e-9)) + 1
+            if n > MAX_POINTS:
+                raise EnvelopeError(f"--{what}: {shown} gives {n} values; at most {MAX_POINTS}")
             return [round(a + i * c, 9) for i in range(n)]
-        return [float(x) for x in text.split(",") if x.strip()]
-    except ValueError:
-        raise EnvelopeError(f"--{what}: {text!r} is not a list (5,10,15) or a range start:stop:step") from None
+        values = [float(x) for x in text.split(",") if x.strip()]
+        if not all(map(math.isfinite, values)) or len(values) > MAX_POINTS:
+            raise ValueError
+        return values
+    except (ValueError, OverflowError):
+        raise EnvelopeError(f"--{what}: {shown} is not a list (5,10,15) or a range start:stop:step "
+                            f"of finite numbers (at most {MAX_POINTS} values)") from None
 
 
 def run_envelope(cfg: dict, out_dir: Path, speeds: Sequence[float], altitudes: Sequence[float] | None = None,
@@ -339,14 +352,17 @@ def _check(cfg, kind, speeds, altitudes, candidates, rounds, workers, braking_ru
         for h in altitudes:
             if not 5.0 <= h <= 5000.0:
                 raise EnvelopeError(f"--altitudes: {h:g} m is out of range; allowed 5 to 5000 m")
-    if candidates < 2 or rounds < 1:
-        raise EnvelopeError("--candidates must be >= 2 and --rounds >= 1")
-    if workers < 1:
-        raise EnvelopeError(f"--workers: {workers} is not allowed; expected a whole number >= 1")
+    if not 2 <= candidates <= 256 or not 1 <= rounds <= 20:
+        raise EnvelopeError(f"--candidates must be 2 to 256 (got {candidates}) and --rounds 1 to 20 (got {rounds})")
+    if not 1 <= workers <= 256:
+        raise EnvelopeError(f"--workers: {workers} is not allowed; expected a whole number from 1 to 256")
+    if len(braking_rule) > 40:
+        raise EnvelopeError(f"--braking: {braking_rule[:40]!r}...: expected 'best', 'scaled', 'fixed' or 'decel:A'")
     ok = braking_rule in ("scaled", "fixed", "best")
     if braking_rule.startswith("decel:"):
         try:
-            ok = float(braking_rule.split(":", 1)[1]) > 0.0
+            a = float(braking_rule.split(":", 1)[1])
+            ok = math.isfinite(a) and 0.0 < a <= 1000.0
         except ValueError:
             ok = False
     if not ok:

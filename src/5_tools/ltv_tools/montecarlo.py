@@ -98,8 +98,8 @@ def check_arguments(runs: int, seed: int, workers: int | None = None, batch_size
     if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed <= MAX_CAMPAIGN_SEED:
         raise CampaignError(f"--seed: {seed!r} is out of range; allowed 0 to {MAX_CAMPAIGN_SEED} "
                             f"(member seeds S*{SEED_STRIDE}+i must stay below 2**63)")
-    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
-        raise CampaignError(f"--workers: {workers!r} is not allowed; expected a whole number >= 1")
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or not 1 <= workers <= 256):
+        raise CampaignError(f"--workers: {workers!r} is not allowed; expected a whole number from 1 to 256")
     if batch_size is not None and (isinstance(batch_size, bool) or not isinstance(batch_size, int) or batch_size < 1):
         raise CampaignError(f"--batch-size: {batch_size!r} is not allowed; expected a whole number >= 1")
     if only is not None and (isinstance(only, bool) or not isinstance(only, int) or not 0 <= only < runs):

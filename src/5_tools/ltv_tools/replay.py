@@ -302,6 +302,13 @@ def replay_ros(recording: Recording, rate: float = 1.0, topics: Iterable[str] | 
     clock = contract.TOPIC["clock"].name
     has_clock = clock in recording.types
     msgs = [m for m in recording.messages if want is None or m[0] in want or m[0] == clock]
+    for topic in sorted({m[0] for m in msgs}):  # a JSON or foreign MCAP: say so before anything starts
+        type_name = recording.types.get(topic) or ""
+        try:
+            message_class(type_name)
+        except (ValueError, ImportError, AttributeError):
+            raise RecordingError(f"{recording.path}: channel {topic[:60]!r} has type {type_name[:60]!r}, not a ROS 2 "
+                                 "message type (pkg/msg/Name); --ros replays ROS 2 (CDR) recordings only") from None
     dom, lease = _domain(domain, current_domain)
     result = RosReplayResult(dom)
     session = None

@@ -23,6 +23,9 @@ def cmd_envelope(args) -> int:
     altitudes = env.parse_list(args.altitudes, "altitudes") if kind == "distance" else None
     env._check(cfg, kind, speeds, altitudes, args.candidates, args.rounds, args.workers, args.braking)
     out = Path(args.out) if args.out else default_run_dir(f"{cfg['name']}-envelope")
+    from ltv.api import check_out_dir
+
+    check_out_dir(out)
     result = env.run_envelope(cfg, out, speeds, altitudes, candidates=args.candidates, rounds=args.rounds,
                               braking_rule=args.braking, workers=args.workers, scheduler=args.scheduler,
                               progress=not args.quiet)

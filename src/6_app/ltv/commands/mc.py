@@ -44,6 +44,9 @@ def cmd_mc(args) -> int:
             code = EXIT_FAILED
         return code
     out_dir = Path(args.out) if args.out else default_run_dir(f"{cfg['name']}-mc")
+    from ltv.api import check_out_dir
+
+    check_out_dir(out_dir)
     summary = mc.run_campaign(cfg, args.runs, args.seed, out_dir, engine=args.engine, workers=args.workers,
                               batch_size=args.batch_size, scheduler=args.scheduler, progress=not args.quiet,
                               plots=not args.no_plots)

@@ -25,6 +25,7 @@ not MCAP, bad arguments); 130 interrupted.
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 import time
 from pathlib import Path
@@ -53,6 +54,14 @@ def cmd_replay(args) -> int:
     if action != "gnc_check" and (args.gnc_cmd or args.scenario or args.set):
         _err("--gnc-cmd, --scenario and --set go with --gnc-check")
         return EXIT_BAD_INPUT
+    for flag, value, lo, hi in (("--rate", args.rate, 0.0, 1000.0), ("--tolerance", args.tolerance, 0.0, 1e6),
+                                ("--tick-timeout", args.tick_timeout, 0.01, 3600.0),
+                                ("--serve-for", args.serve_for, 0.0, 1e6),
+                                ("--wait-subscribers", args.wait_subscribers, 0, 100),
+                                ("--web-port", args.web_port, 0, 65535)):
+        if not (math.isfinite(value) and lo <= value <= hi):
+            _err(f"{flag}: {value!r} is out of range; allowed {lo:g} to {hi:g}")
+            return EXIT_BAD_INPUT
     try:
         recording = open_recording(args.recording)
     except RecordingError as exc:
