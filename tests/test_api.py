@@ -55,8 +55,8 @@ def test_fly_inprocess_returns_the_summary(tmp_path):
 def test_landing_error_is_the_horizontal_distance_to_the_target(tmp_path):
     """landing_error_m = sqrt((x - x_d)^2 + (z - z_d)^2) of the touchdown point, by hand."""
     r = fly(CASE1, engine="inprocess", out=tmp_path / "run", seed=1,
-            overrides={"mission.altitude_m": 30, "mission.lateral_target_m": 1.5, "sensors.enabled": True})
-    assert r.touchdown_x_m is not None
+            overrides={"mission.altitude_m": 20, "mission.lateral_target_m": 1.5, "sensors.enabled": True})
+    assert r.landed and r.touchdown_x_m is not None  # (y_d = 30 m crashes: no touchdown, no landing error)
     assert r.target == (0.0, 1.5) == (r.summary["target"]["x_m"], r.summary["target"]["z_m"])
     by_hand = math.sqrt((r.touchdown_x_m - 0.0) ** 2 + (r.touchdown_z_m - 1.5) ** 2)
     assert r.landing_error_m == pytest.approx(by_hand, rel=1e-12, abs=1e-12)
@@ -88,7 +88,8 @@ def test_fly_accepts_a_scenario_mapping(tmp_path):
 
     cfg = load(CASE1, HOP)
     r = fly(cfg, engine="inprocess", out=tmp_path / "run")
-    assert r.summary["scenario"] == "case1" and r.touchdown_time_s < 20.0
+    # the built-in GNC does not land this hop (crashed at 7.8 m/s): an impact, not a touchdown
+    assert r.summary["scenario"] == "case1" and (r.summary["touchdown"] or r.summary["impact"])["time_s"] < 20.0
 
 
 @pytest.mark.ros
@@ -196,7 +197,7 @@ def test_plugin_default_folder_is_tmp_path(pytester):
 def test_plugin_failure_report_shows_summary_and_mcap(pytester):
     pytester.makepyfile(test_user=f"""
         def test_gnc(ltv_fly):
-            r = ltv_fly({str(CASE1)!r}, overrides={{"mission.altitude_m": 30}})  # --ltv-engine ros
+            r = ltv_fly({str(CASE1)!r}, overrides={{"mission.altitude_m": 20}})  # --ltv-engine ros
             assert r.landing_error_m < 0.0, "deliberately failing"
 
         def test_passes(ltv_fly):

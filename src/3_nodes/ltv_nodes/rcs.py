@@ -7,8 +7,10 @@ too -- and publishes the four thruster states and delta_l.
 
 Exact acceptance (lockstep): the truth stamps must follow one another tick by
 tick (anything else is rejected); a command is accepted only for a GNC tick
-whose truth the driver has seen and that it has not consumed yet, once.  A
-rejected message answers nothing.  The driver does not read /clock.
+that the driver has not consumed yet, once, and that the plant can have
+reached (at most n_rcs - 1 ticks beyond the last truth seen: before it
+publishes tick k, the plant needs the thrusters of the last RCS tick before
+k).  A rejected message answers nothing.  The driver does not read /clock.
 """
 from __future__ import annotations
 
@@ -55,8 +57,12 @@ class RcsNode(LtvNode):
             self.reject("command", f"command for tick {k}: not a GNC tick, or already answered", "duplicate"
                         if (k % self.n_gnc == 0) else "off_tick")
             return
-        if k >= self.next_truth:  # a stamp the plant has not reached (as far as this node has seen)
-            self.reject("command", f"command for tick {k} before the truth of that tick", "off_tick")
+        if k > self.next_truth + self.n_rcs - 1:
+            # a stamp the plant cannot have reached: before the truth of tick k the plant needed the
+            # thrusters of the last RCS tick before k, so this node has seen the truth up to there.
+            # (A command may overtake the truth of its own tick: two writers, no common order.)
+            self.reject("command", f"command for tick {k}, beyond the ticks the plant can be at "
+                                   f"(truth seen up to tick {self.next_truth - 1})", "off_tick")
             return
         self.commands[k] = value
         self.drain()

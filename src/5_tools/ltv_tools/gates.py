@@ -55,7 +55,9 @@ RUN_SUMMARY_PATHS = (
     "exit_codes.*", "rejected_messages.*", "recorded_messages.*", "recording", "timing.*",
     "impact", "impact.time_s", "impact.speed_mps", "impact.vertical_speed_mps", "impact.horizontal_speed_mps",
     "impact.x_m", "impact.z_m", "impact.distance_from_target_m", "intrusion", "intrusion.*",
-    "rejected_kinds.*", "foreign_messages.*", "allow_foreign",
+    "rejected_kinds", "rejected_kinds.*", "foreign_messages", "foreign_messages.*", "allow_foreign",
+    "foreign_publishers", "foreign_publishers.*", "extra_subscribers", "extra_subscribers.*", "endpoints",
+    "endpoints.*",
 )
 """The paths of a ``summary.json`` of ``ltv run`` (``.*``: any key below)."""
 

@@ -172,6 +172,13 @@ class FlightResult:
             lines.append(f"  landing error  {_fmt(self.landing_error_m, '.3f')} m")
         else:
             lines.append("  touchdown      none")
+            impact = s.get("impact")
+            if impact:
+                lines.append(f"  impact         T = {impact['time_s']:.2f} s, V = {impact['speed_mps']:.3f} m/s at "
+                             f"x = {impact['x_m']:.3f} m, z = {impact['z_m']:.3f} m (no landing error: did not land)")
+        if s.get("intrusion"):
+            i = s["intrusion"]
+            lines.append(f"  INTRUSION      {i['node']} published on {i['topic']}")
         lines.append(f"  max accel      {_fmt(self.max_accel_mps2, '.2f')} m/s^2, fuel used "
                      f"{_fmt(self.fuel_used_kg, '.2f')} kg")
         rtf = s.get("real_time_factor")
