@@ -94,10 +94,14 @@ def test_every_recorded_message_decodes_with_an_independent_reader(case1):
         summary_stats = reader.get_summary().statistics
         metadata = {m.name: m for m in reader.iter_metadata()}
     ticks = summary(case1 / "ros")["recorded_messages"]
+    sync = {t.name for t in contract.SYNC_TOPICS}  # the handshake (readiness, end of run) is recorded too
+    assert sync <= set(counts)
+    assert summary(case1 / "ros")["recorded_sync_messages"] == {n: counts[n] for n in sync}
+    n_sync = sum(counts.pop(n) for n in sync)
     assert set(counts) == {t.name for t in contract.DATA_TOPICS}
     assert len(set(counts.values())) == 1, counts  # one message per topic and tick, none lost
     assert counts == ticks
-    assert summary_stats.message_count == sum(counts.values())
+    assert summary_stats.message_count == sum(counts.values()) + n_sync
     assert "rosbag2" in metadata
 
 
@@ -110,8 +114,13 @@ def test_two_lockstep_runs_are_identical(tmp_path):
         assert a[key] == b[key], key
     ra, rb = recorded(tmp_path / "a"), recorded(tmp_path / "b")
     assert ra.keys() == rb.keys()
+    ready, end = contract.TOPIC["ready"].name, contract.TOPIC["end"].name
     for topic in ra:
+        if topic == ready:  # the handshake runs on wall time: who announced, not how often or in what order
+            assert set(ra[topic]) == set(rb[topic])
+            continue
         assert ra[topic] == rb[topic], f"payloads differ on {topic}"
+    assert ra[end] == rb[end] and len(ra[end]) == 1
 
 
 def test_parallel_runs_on_different_domains_do_not_interfere(tmp_path):

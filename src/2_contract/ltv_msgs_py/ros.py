@@ -58,12 +58,12 @@ def tick_of(t: float, period_s: float) -> int:
 
 
 def checked_tick(t: float, period_s: float, what: str) -> int:
-    """The tick of stamp ``t``; MalformedMessage when ``t`` is not on a tick (to 1 microsecond), negative,
+    """The tick of stamp ``t``; MalformedMessage when ``t`` is not on a tick (contract.STAMP_TOLERANCE_S), negative,
     not finite or beyond contract.MAX_STAMP_S."""
     if not (isinstance(t, (int, float)) and math.isfinite(t)) or t < 0.0 or t > contract.MAX_STAMP_S:
         raise MalformedMessage(f"{what}: stamp {t!r} s is outside [0, {contract.MAX_STAMP_S:g}] s")
     k = tick_of(t, period_s)
-    if abs(t - k * period_s) > 1e-6 or k < 0:
+    if abs(t - k * period_s) > contract.STAMP_TOLERANCE_S or k < 0:
         raise MalformedMessage(f"{what}: stamp {t!r} s is not on a plant tick (period {period_s:g} s)")
     return k
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import sys
 
-from ltv_nodes.runtime import LOCKSTEP, LtvNode, main_for
+from ltv_nodes.runtime import LOCKSTEP, LtvNode, TimingStats, main_for
 from ltv_gnc.navigation import NavEstimate
 from ltv_msgs_py.contract import COMMAND, STAMP_INDEX, STATUS, TRUTH, MalformedMessage
 from ltv_msgs_py.ros import array_message, checked_tick, read_array, read_imu, read_pose
@@ -23,7 +23,8 @@ class GncNode(LtvNode):
     def __init__(self):
         super().__init__()
         self.gnc = self.system.gnc
-        self.realtime_period_s = self.gnc.period_s
+        # event driven in real time too (each stamp answered once); timing = wall period between answers
+        self.timing = TimingStats(self.gnc.period_s) if self.mode != LOCKSTEP else None
         self.state = self.gnc.initial_state()
         self.n_gnc = self.ticks("gnc_hz")
         self.truth_fed = self.system.navigation_mode == "truth"
@@ -53,11 +54,15 @@ class GncNode(LtvNode):
             return
         box = self.inbox[key]
         if self.mode != LOCKSTEP:
-            box.clear()
+            if k % self.n_gnc != 0:
+                return
             box[k] = (t, value)
+            for old in [kk for kk in box if kk < k]:  # real time: a tick older than the newest is never answered
+                del box[old]
+            self.try_step(k)
             return
-        # exact acceptance: only the inputs of the next GNC tick, once each; the sensor ticks in between
-        # (sensors faster than the GNC) are expected and ignored
+        # exact acceptance (lockstep): only the inputs of the next GNC tick, once each; the sensor ticks
+        # in between (sensors faster than the GNC) are expected and ignored
         if k == self.next_k:
             if k in box:
                 self.reject(key, f"a second message for tick {k}", "duplicate")
@@ -83,6 +88,8 @@ class GncNode(LtvNode):
         self.step(t, SensorReadings(pos, q, w, f), truth)
 
     def step(self, t: float, readings: SensorReadings, truth) -> None:
+        if self.timing is not None:
+            self.timing.tick()  # real time: the wall period between the ticks answered
         self.state, out = self.gnc.step(t, self.state, readings, truth=truth)
         c, e = out.command, out.estimate
         self.pub["command"].publish(array_message(COMMAND, (t, c.throttle_cmd, c.gimbal_n_cmd, c.gimbal_m_cmd,
@@ -90,13 +97,6 @@ class GncNode(LtvNode):
         self.pub["status"].publish(array_message(STATUS, (t, c.phase, c.vxd, c.vyd, c.pitch_ref_rad, c.throttle_trim,
                                                           c.gimbal_n_trim, *e.position, *e.velocity)))
 
-    def on_realtime_tick(self) -> None:
-        """Real time: step on the newest readings (each inbox holds only the latest message)."""
-        if self.inbox["imu"] and self.inbox["pose"] and (not self.truth_fed or self.inbox["truth"]):
-            t, (q, w, f) = next(iter(self.inbox["imu"].values()))
-            _, pos = next(iter(self.inbox["pose"].values()))
-            truth = next(iter(self.inbox["truth"].values()))[1] if self.truth_fed else None
-            self.step(t, SensorReadings(pos, q, w, f), truth)
 
 
 def main(argv=None) -> int:

@@ -1,7 +1,7 @@
 """ROS 2 node of the sensors and the wind: adapters around SensorBlock and WindBlock.
 
-On each truth message of a tick where the sensors are due (lockstep), or on
-its wall timer with the latest truth (real time), it steps the wind block
+On each truth message of a tick where the sensors are due (in lockstep and in
+real time alike: each stamp is answered once, docs/interface.md), it steps the wind block
 (altitude and air-relative speed from the truth, the wind it applied last) and
 the sensor block, and publishes the wind (for the plant), the IMU and the
 position/attitude measurement (for the GNC).  Random draws come from the
@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 import sys
 
-from ltv_nodes.runtime import LOCKSTEP, LtvNode, main_for
+from ltv_nodes.runtime import LOCKSTEP, LtvNode, TimingStats, main_for
 from ltv_msgs_py import contract
 from ltv_msgs_py.contract import TRUTH, WIND, MalformedMessage
 from ltv_msgs_py.ros import array_message, checked_tick, imu_message, pose_message, read_array
@@ -30,7 +30,8 @@ class SensorsNode(LtvNode):
     def __init__(self):
         super().__init__()
         self.wind_block, self.sensors = self.system.wind, self.system.sensors
-        self.realtime_period_s = self.sensors.period_s
+        # event driven in real time too (each stamp answered once); timing = wall period between answers
+        self.timing = TimingStats(self.sensors.period_s) if self.mode != LOCKSTEP else None
         self.wind_state = self.wind_block.initial_state()
         self.wind_applied = (0.0, 0.0, 0.0)  # the wind the plant integrates with, held between ticks
         self.n_sens = self.ticks("sensors_hz")
@@ -41,8 +42,8 @@ class SensorsNode(LtvNode):
         for key in ("imu", "pose"):
             self.pub[key] = self.publisher(key, expect=len(contract.TOPIC[key].subscribers) - 1 + gnc_reads)
         self.subscription("truth", self.on_truth)
-        self.latest = None
-        self.next_k = 0  # lockstep: the next truth tick expected
+        self.last_k: int | None = None
+        self.published = self.skipped = self.repeated = 0  # sensor ticks
 
     def on_truth(self, msg) -> None:
         try:
@@ -56,16 +57,27 @@ class SensorsNode(LtvNode):
             self.reject("truth", exc)
             return
         if self.mode == LOCKSTEP:
-            # exact acceptance: the truth stamps follow one another tick by tick
-            if k != self.next_k:
-                self.reject("truth", f"truth for tick {k}, expected tick {self.next_k}",
-                            "duplicate" if k < self.next_k else "off_tick")
+            # exact acceptance: the truth stamps follow one another tick by tick; anything else is
+            # rejected and answers nothing
+            expected = 0 if self.last_k is None else self.last_k + 1
+            if k != expected:
+                self.reject("truth", f"truth for tick {k}, expected tick {expected}",
+                            "duplicate" if k < expected else "off_tick")
                 return
-            self.next_k += 1
-            if k % self.n_sens == 0:
-                self.sample(values)
-        else:
-            self.latest = values
+        elif self.last_k is not None and k <= self.last_k:
+            self.repeated += 1  # real time: a stamp seen before is never published again
+            return
+        # Lockstep and real time alike: each truth message of a sensor tick is answered once, with
+        # its own stamp (in real time the plant's wall timer paces the truth, docs/interface.md).
+        if self.last_k is not None:
+            # sensor ticks strictly between the previous truth and this one never reached us
+            self.skipped += (k - 1) // self.n_sens - self.last_k // self.n_sens
+        self.last_k = k
+        if k % self.n_sens == 0:
+            if self.timing is not None:
+                self.timing.tick()  # real time: the wall period between the sensor ticks answered
+            self.sample(values)
+            self.published += 1
 
     def sample(self, values) -> None:
         t = values[STAMP]
@@ -82,10 +94,10 @@ class SensorsNode(LtvNode):
                                             readings.specific_force_mps2))
         self.pub["pose"].publish(pose_message(t, readings.position_m, readings.quaternion))
 
-    def on_realtime_tick(self) -> None:
-        """Real time: sample the newest true state."""
-        if self.latest is not None:
-            self.sample(self.latest)
+    def result(self) -> dict:
+        out = super().result()
+        out["sensor_ticks"] = {"published": self.published, "skipped": self.skipped, "repeated": self.repeated}
+        return out
 
 
 def main(argv=None) -> int:
