@@ -80,7 +80,9 @@ def _recording_complete(run_dir: Path, summary: dict) -> None:
     counts: dict[str, int] = {}
     for topic, _t, _m in rec.messages:
         counts[topic] = counts.get(topic, 0) + 1
-    assert counts == summary["recorded_messages"]  # the recorder's own counts: nothing lost on close
+    rec = json.loads((run_dir / "node-recorder.json").read_text())
+    expected = {**summary["recorded_messages"], **(rec.get("sync_messages") or {})}
+    assert counts == expected  # the recorder's own counts: nothing lost on close
 
 
 def test_garbage_from_a_foreign_node_leaves_the_flight_bit_identical(tmp_path, clean):
