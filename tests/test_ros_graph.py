@@ -114,6 +114,8 @@ def test_two_lockstep_runs_are_identical(tmp_path):
         assert a[key] == b[key], key
     ra, rb = recorded(tmp_path / "a"), recorded(tmp_path / "b")
     assert ra.keys() == rb.keys()
+    from ltv_msgs_py import contract
+
     ready, end = contract.TOPIC["ready"].name, contract.TOPIC["end"].name
     for topic in ra:
         if topic == ready:  # the handshake runs on wall time: who announced, not how often or in what order

@@ -245,7 +245,9 @@ def unknown_paths(assertions: Iterable[Assertion], known: Iterable[str] = RUN_SU
             continue
         close = difflib.get_close_matches(a.path, sorted(exact), n=3)
         bad.append(f"--assert {a.text!r}: unknown path {a.path!r}"
-                   + (f"; did you mean {' or '.join(close)}?" if close else f"; known: {', '.join(sorted(exact))}"))
+                   + (f"; did you mean {' or '.join(close)}?" if close else
+                      f"; known: {', '.join(sorted(exact)[:12])}, ... ({len(exact)} paths, see the docstring of "
+                      "ltv_tools.gates.RUN_SUMMARY_PATHS)"))
     return bad
 
 
