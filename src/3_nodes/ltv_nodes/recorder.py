@@ -64,7 +64,10 @@ class RecorderNode(LtvNode):
         self.last_rx = time.monotonic()
         self.bad_stamps: dict[str, int] = {}
         self.write_errors = 0
+        with_faults = bool(self.system.faults)
         for topic in contract.DATA_TOPICS:
+            if topic.only_with_faults and not with_faults:
+                continue
             self.writer.add_channel(topic.name, topic.type, qos_profiles_yaml(q.reliability, q.durability,
                                                                               q.history, q.depth))
             cls = message_class(topic.type)

@@ -10,6 +10,11 @@ At base tick k (time t_k = k * plant period), with the plant's output at t_k:
 5. the controls the plant integrates from t_k to t_{k+1} (commands, roll deflection and wind
    held over the step).
 
+With faults (:mod:`ltv_plant.faults`) the fault schedule is stepped first, on the plant output
+at t_k and the GNC phase of the last GNC update; its activity goes to the wind, the sensors and
+(through the controls, with the RCS thruster states) the plant.  The ROS plant node steps the
+same schedule and publishes the activity on the faults topic for the sensors node and the GNC.
+
 A block whose period spans n base ticks runs on ticks k = 0, n, 2n, ... and its outputs are
 held in between.  The in-process loop (:mod:`ltv_engines.inprocess`) calls :func:`step_blocks`
 on floats and the batch engine (:mod:`ltv_engines.batch`) on (N,) member arrays (``sqrt`` is
@@ -61,8 +66,13 @@ class Held:
     estimate: Any = None
     rcs_state: Any = None
     rcs_out: Any = None
+    sensor_state: Any = None  # the sensor faults' state (None without faults)
+    fault_state: Any = None  # the fault schedule's trigger state (None without faults)
+    activity: Any = None  # the faults acting at this tick
+    phase: Any = 0  # the GNC phase of the last GNC update (phase-entry triggers)
 
-    FIELDS = ("wind_state", "wind_out", "readings", "gnc_state", "command", "estimate", "rcs_state", "rcs_out")
+    FIELDS = ("wind_state", "wind_out", "readings", "gnc_state", "command", "estimate", "rcs_state", "rcs_out",
+              "sensor_state", "fault_state", "activity", "phase")
 
     def as_tuple(self) -> tuple:
         return tuple(getattr(self, f) for f in self.FIELDS)
@@ -78,27 +88,37 @@ def initial_controls(x0) -> Controls:
 
 
 def step_blocks(system, schedule: Schedule, held: Held, k: int, t: float, out, controls: Controls,
-                rng_wind, rng_sensors, sqrt: Callable = None) -> Controls:
+                rng_wind, rng_sensors, sqrt: Callable = None, rng_faults=None) -> Controls:
     """Run the blocks due at base tick ``k`` (time ``t``) on the plant output ``out``, updating
     ``held``; return the controls the plant integrates over the next step.
 
     ``controls`` are those of the step that ended at ``t`` (their wind gives the relative airspeed
     the turbulence model sees)."""
     x = out.x
+    faults = system.faults
+    if faults:
+        held.fault_state, held.activity = faults.step(k, held.fault_state, x[1], held.phase)
+    act = held.activity
     if k % schedule.wind == 0:
         vrx, vry, vrz = x[3] - controls.wind_x, x[4] - controls.wind_y, x[5] - controls.wind_z
         held.wind_state, held.wind_out = system.wind.step(
-            t, held.wind_state, WindInputs(x[1], sqrt(vrx * vrx + vry * vry + vrz * vrz)), rng_wind)
+            t, held.wind_state, WindInputs(x[1], sqrt(vrx * vrx + vry * vry + vrz * vrz), act), rng_wind)
     if k % schedule.sensors == 0:
-        _, held.readings = system.sensors.step(t, None, SensorTruth(x[0:3], x[6:10], x[10:13],
-                                                                    out.specific_force_body), rng_sensors)
+        held.sensor_state, held.readings = system.sensors.step(
+            t, held.sensor_state, SensorTruth(x[0:3], x[6:10], x[10:13], out.specific_force_body), rng_sensors,
+            rng_faults, faults=act)
     if k % schedule.gnc == 0:
         truth = truth_estimate(x) if system.navigation_mode == "truth" else None
         held.gnc_state, gnc_out = system.gnc.step(t, held.gnc_state, held.readings, truth=truth)
         held.command, held.estimate = gnc_out.command, gnc_out.estimate
+        if faults:
+            held.phase = int(gnc_out.command.phase)
     cmd = held.command
     if k % schedule.rcs == 0:
         held.rcs_state, held.rcs_out = system.rcs.step(t, held.rcs_state, cmd.roll_cmd)
     w = held.wind_out.velocity_local_mps
+    if faults:
+        return Controls(cmd.throttle_cmd, cmd.gimbal_n_cmd, cmd.gimbal_m_cmd, held.rcs_out.roll_deflection,
+                        w[0], w[1], w[2], act, tuple(held.rcs_out.thrusters))
     return Controls(cmd.throttle_cmd, cmd.gimbal_n_cmd, cmd.gimbal_m_cmd, held.rcs_out.roll_deflection,
                     w[0], w[1], w[2])

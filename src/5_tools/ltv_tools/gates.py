@@ -58,6 +58,11 @@ RUN_SUMMARY_PATHS = (
     "rejected_kinds", "rejected_kinds.*", "foreign_messages", "foreign_messages.*", "allow_foreign",
     "foreign_publishers", "foreign_publishers.*", "extra_subscribers", "extra_subscribers.*", "endpoints",
     "endpoints.*",
+    # the handshake and the end of the run, real-time counts (docs/interface.md)
+    "recorded_sync_messages.*", "handshake.*", "ready_received.*", "end_reason", "gnc_exit",
+    "realtime.plant_ticks", "realtime.late_plant_ticks", "realtime.sensor_ticks_published",
+    "realtime.sensor_ticks_skipped", "realtime.sensor_ticks_repeated", "realtime.gnc_ticks_without_command",
+    "realtime.commands_late",
 )
 """The paths of a ``summary.json`` of ``ltv run`` (``.*``: any key below)."""
 

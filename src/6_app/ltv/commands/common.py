@@ -14,6 +14,10 @@ def parse_set(values: list[str]) -> dict:
 
     out: dict = {}
     for item in values or []:
+        if isinstance(item, str) and "=" in item and item.split("=", 1)[0] in ("faults", "fault_draws"):
+            key, raw = item.split("=", 1)  # a whole list: --set "faults=[...]"
+            out[key] = safe_yaml(raw, f"--set {key}")
+            continue
         if not isinstance(item, str) or len(item) > 10_000:
             raise ScenarioError(f"--set {excerpt(item)}: expected section.key=value of at most 10000 characters")
         key = item.split("=", 1)[0].strip()
