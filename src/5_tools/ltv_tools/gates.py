@@ -57,7 +57,7 @@ RUN_SUMMARY_PATHS = (
     "impact.x_m", "impact.z_m", "impact.distance_from_target_m", "intrusion", "intrusion.*",
     "rejected_kinds", "rejected_kinds.*", "foreign_messages", "foreign_messages.*", "allow_foreign",
     "foreign_publishers", "foreign_publishers.*", "extra_subscribers", "extra_subscribers.*", "endpoints",
-    "endpoints.*",
+    "endpoints.*", "faults", "faults.*",
     # the handshake and the end of the run, real-time counts (docs/interface.md)
     "recorded_sync_messages.*", "handshake.*", "ready_received.*", "end_reason", "gnc_exit",
     "realtime.plant_ticks", "realtime.late_plant_ticks", "realtime.sensor_ticks_published",
