@@ -285,19 +285,32 @@ class PlantNode(LtvNode):
     def fix_endpoints(self) -> None:
         """At the handshake: the graph is fixed; a publisher on a topic of a built-in node that is not
         that node is an intrusion already."""
+        # node names reach the graph after the endpoints (ros_discovery_info): wait up to 2 s for them
+        deadline = time.monotonic() + 2.0
         self.endpoints = self.graph()
+        while time.monotonic() < deadline and any(
+                "_NODE_NAME_UNKNOWN_" in n for ends in self.endpoints.values() for n in ends["publishers"].values()):
+            time.sleep(0.02)
+            self.endpoints = self.graph()
         self.trust_current_publishers()
         builtin = {"plant", "sensors", "rcs"} | ({"gnc"} if self.gnc_kind == "builtin" else set())
         for t in contract.DATA_TOPICS:
             if t.publisher not in builtin:
                 continue
             for gid, node in self.endpoints[t.name]["publishers"].items():
-                if node != self.OWN_PUBLISHER[t.publisher]:
+                if node != self.OWN_PUBLISHER[t.publisher] and "_NODE_NAME_UNKNOWN_" not in node:
                     self.found_foreign(node, t.name, gid, at_handshake=True)
 
     def found_foreign(self, node: str, topic: str, gid: str, at_handshake: bool = False) -> None:
         if any(e["gid"] == gid for e in self.foreign_endpoints):
             return
+        deadline = time.monotonic() + 1.0  # its node name may not have reached the graph yet
+        while "_NODE_NAME_UNKNOWN_" in node and time.monotonic() < deadline:
+            time.sleep(0.02)
+            try:
+                node = self.graph()[topic]["publishers"].get(gid, node)
+            except Exception:  # noqa: BLE001
+                break
         t = self.k * self.base_period
         self.foreign_endpoints.append({"node": node, "topic": topic, "gid": gid, "t_s": t,
                                        "at_handshake": at_handshake})
