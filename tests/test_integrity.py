@@ -121,7 +121,9 @@ def test_spoofing_node_is_stopped_as_intrusion_naming_it(tmp_path):
     assert "intrusion" in s["failure"] and "/ltv_injector" in s["failure"]
     assert s["touchdown"] is None and s["landing_error_m"] is None
     assert 1.0 <= s["sim_time_s"] < 3.0  # stopped at the injection, not flown on
-    assert s["failed_node"] is None and set(s["exit_codes"].values()) == {0}, s["exit_codes"]
+    # no node of the flight died (the injector, stopped mid-burst, is the harness, not a node)
+    assert s["failed_node"] is None and {v for n, v in s["exit_codes"].items() if n != "injector"} == {0}, \
+        s["exit_codes"]
     _recording_complete(r.run_dir, s)
     assert r.exit_code == 1
     # the extra subscriber of the harness (the injector reads the truth) was there at the handshake;

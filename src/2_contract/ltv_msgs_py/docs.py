@@ -134,7 +134,7 @@ protects against, and what not, is in docs/trust.md.
   when the touchdown speed is at most `run.crash_speed_mps` (2 m/s), else
   `crashed`.  Other endings: `fuel_exhausted`, `timeout` (`run.timeout_s` of
   simulated time), `gnc_timeout` (watchdog), `intrusion` (a foreign publisher
-  on a contract topic), `aborted` (a node died or Ctrl-C).  Only a `landed`
+  on a contract topic), `aborted` (a node died), `interrupted` (Ctrl-C).  Only a `landed`
   flight has a `touchdown` and a `landing_error_m`; any other contact with the
   ground is reported as `impact` (with its `distance_from_target_m`), and every
   `--assert` fails on a flight that did not land unless one asserts on
