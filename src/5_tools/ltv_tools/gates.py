@@ -57,7 +57,7 @@ RUN_SUMMARY_PATHS = (
     "impact.x_m", "impact.z_m", "impact.distance_from_target_m", "intrusion", "intrusion.*",
     "rejected_kinds", "rejected_kinds.*", "foreign_messages", "foreign_messages.*", "allow_foreign",
     "foreign_publishers", "foreign_publishers.*", "extra_subscribers", "extra_subscribers.*", "endpoints",
-    "endpoints.*", "faults", "faults.*",
+    "endpoints.*", "faults", "faults.*", "recorded_messages_total",
     # the handshake and the end of the run, real-time counts (docs/interface.md)
     "recorded_sync_messages", "recorded_sync_messages.*", "handshake", "handshake.*", "ready_received",
     "ready_received.*", "end_reason", "gnc_exit",
