@@ -28,6 +28,7 @@ class GncNode(LtvNode):
         self.state = self.gnc.initial_state()
         self.n_gnc = self.ticks("gnc_hz")
         self.truth_fed = self.system.navigation_mode == "truth"
+        self.next_k = 0  # lockstep: the next GNC tick
         self.pub = {k: self.publisher(k) for k in ("command", "status")}
         self.inbox: dict[str, dict[int, tuple]] = {"imu": {}, "pose": {}, "truth": {}, "faults": {}}
         # with faults the plant's faults message of each tick says whether a PoseStamped is coming
@@ -59,14 +60,28 @@ class GncNode(LtvNode):
         except MalformedMessage as exc:
             self.reject(key, exc)
             return
-        if k % self.n_gnc != 0:
-            return
         box = self.inbox[key]
-        box[k] = (t, value)
-        if self.mode != LOCKSTEP:  # real time: a tick older than the newest one is never answered
-            for old in [kk for kk in box if kk < k]:
+        if self.mode != LOCKSTEP:
+            if k % self.n_gnc != 0:
+                return
+            box[k] = (t, value)
+            for old in [kk for kk in box if kk < k]:  # real time: a tick older than the newest is never answered
                 del box[old]
-        self.try_step(k)  # each complete tick is answered once, in lockstep and in real time
+            self.try_step(k)
+            return
+        # exact acceptance (lockstep): only the inputs of the next GNC tick, once each; the sensor ticks
+        # in between (sensors faster than the GNC) are expected and ignored
+        if k == self.next_k:
+            if k in box:
+                self.reject(key, f"a second message for tick {k}", "duplicate")
+                return
+            box[k] = (t, value)
+            self.try_step(k)
+        elif self.next_k - self.n_gnc < k < self.next_k:
+            pass
+        else:
+            self.reject(key, f"stamp for tick {k}, the GNC waits for tick {self.next_k}",
+                        "duplicate" if k < self.next_k else "off_tick")
 
     def pose_coming(self, k: int) -> bool:
         return not self.with_faults or self.inbox["faults"][k][1]
@@ -85,6 +100,7 @@ class GncNode(LtvNode):
         if self.with_faults:
             self.inbox["faults"].pop(k)
         truth = self.inbox["truth"].pop(k)[1] if self.truth_fed else None
+        self.next_k = k + self.n_gnc
         self.step(t, SensorReadings(pos, q, w, f), truth)
 
     def step(self, t: float, readings: SensorReadings, truth) -> None:

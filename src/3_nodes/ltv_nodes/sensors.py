@@ -15,7 +15,7 @@ import sys
 from ltv_nodes.runtime import LOCKSTEP, LtvNode, TimingStats, main_for
 from ltv_msgs_py import contract
 from ltv_msgs_py.contract import FAULTS, TRUTH, WIND, MalformedMessage
-from ltv_msgs_py.ros import array_message, imu_message, pose_message, read_array, tick_of
+from ltv_msgs_py.ros import array_message, checked_tick, imu_message, pose_message, read_array, tick_of
 from ltv_plant.environment import WindInputs
 from ltv_plant.faults import activity_from_values
 from ltv_plant.sensors import SensorTruth
@@ -61,12 +61,24 @@ class SensorsNode(LtvNode):
         except MalformedMessage as exc:
             self.reject("truth", exc)
             return
+        try:
+            k = checked_tick(values[STAMP], self.base_period, TRUTH.name)
+        except MalformedMessage as exc:
+            self.reject("truth", exc)
+            return
+        if self.mode == LOCKSTEP:
+            # exact acceptance: the truth stamps follow one another tick by tick; anything else is
+            # rejected and answers nothing
+            expected = 0 if self.last_k is None else self.last_k + 1
+            if k != expected:
+                self.reject("truth", f"truth for tick {k}, expected tick {expected}",
+                            "duplicate" if k < expected else "off_tick")
+                return
+        elif self.last_k is not None and k <= self.last_k:
+            self.repeated += 1  # real time: a stamp seen before is never published again
+            return
         # Lockstep and real time alike: each truth message of a sensor tick is answered once, with
         # its own stamp (in real time the plant's wall timer paces the truth, docs/interface.md).
-        k = tick_of(values[STAMP], self.base_period)
-        if self.last_k is not None and k <= self.last_k:
-            self.repeated += 1  # a stamp seen before is never published again
-            return
         if self.last_k is not None:
             # sensor ticks strictly between the previous truth and this one never reached us
             self.skipped += (k - 1) // self.n_sens - self.last_k // self.n_sens

@@ -304,6 +304,13 @@ def replay_ros(recording: Recording, rate: float = 1.0, topics: Iterable[str] | 
     sync = {t.name for t in contract.SYNC_TOPICS}  # the recorded handshake is not replayed
     msgs = [m for m in recording.messages if (want is None and m[0] not in sync) or (want and m[0] in want)
             or m[0] == clock]
+    for topic in sorted({m[0] for m in msgs}):  # a JSON or foreign MCAP: say so before anything starts
+        type_name = recording.types.get(topic) or ""
+        try:
+            message_class(type_name)
+        except (ValueError, ImportError, AttributeError):
+            raise RecordingError(f"{recording.path}: channel {topic[:60]!r} has type {type_name[:60]!r}, not a ROS 2 "
+                                 "message type (pkg/msg/Name); --ros replays ROS 2 (CDR) recordings only") from None
     dom, lease = _domain(domain, current_domain)
     result = RosReplayResult(dom)
     session = None

@@ -32,19 +32,28 @@ class HelpFormatter(argparse.RawDescriptionHelpFormatter, argparse.ArgumentDefau
 
 def parse_set(values: list[str]) -> dict:
     """``--set section.key=value`` (value parsed as YAML) into a nested override mapping."""
-    import yaml
+    import re
+
+    from ltv_assembly.scenario import excerpt, safe_yaml
 
     out: dict = {}
     for item in values or []:
-        if "=" in item and item.split("=", 1)[0] in ("faults", "fault_draws"):  # a whole list: --set "faults=[...]"
-            key, raw = item.split("=", 1)
-            out[key] = yaml.safe_load(raw)
+        if isinstance(item, str) and "=" in item and item.split("=", 1)[0] in ("faults", "fault_draws"):
+            key, raw = item.split("=", 1)  # a whole list: --set "faults=[...]"
+            out[key] = safe_yaml(raw, f"--set {key}")
             continue
-        if "=" not in item or "." not in item.split("=", 1)[0]:
-            raise ScenarioError(f"--set {item!r}: expected section.key=value, e.g. --set mission.speed_mps=12")
-        key, raw = item.split("=", 1)
+        if not isinstance(item, str) or len(item) > 10_000:
+            raise ScenarioError(f"--set {excerpt(item)}: expected section.key=value of at most 10000 characters")
+        key = item.split("=", 1)[0].strip()
+        if "=" not in item or not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*\.[A-Za-z_][A-Za-z0-9_]*", key):
+            raise ScenarioError(f"--set {excerpt(item)}: expected section.key=value, e.g. --set mission.speed_mps=12")
+        raw = item.split("=", 1)[1]
         section, sub = key.split(".", 1)
-        out.setdefault(section, {})[sub] = yaml.safe_load(raw)
+        value = safe_yaml(raw, f"--set {key}")
+        if isinstance(value, (dict, list)) and any(isinstance(v, (dict, list)) for v in
+                                                   (value.values() if isinstance(value, dict) else value)):
+            raise ScenarioError(f"--set {key}: {excerpt(value)}: a value is a number, a word or a flat list")
+        out.setdefault(section, {})[sub] = value
     return out
 
 

@@ -31,6 +31,9 @@ def cmd_envelope(args) -> int:
               + (" x 3 braking rules" if args.braking == "best" else "") + f" = up to {flights} flights "
               f"(batch engine; each point's candidates fly together)", file=sys.stderr)
     out = Path(args.out) if args.out else default_run_dir(f"{cfg['name']}-envelope")
+    from ltv.api import check_out_dir
+
+    check_out_dir(out)
     result = env.run_envelope(cfg, out, speeds, altitudes, candidates=args.candidates, rounds=args.rounds,
                               braking_rule=args.braking, workers=args.workers, scheduler=args.scheduler,
                               progress=not args.quiet)

@@ -44,15 +44,16 @@ def cmd_mc(args) -> int:
             code = EXIT_FAILED
         return code
     out_dir = Path(args.out) if args.out else default_run_dir(f"{cfg['name']}-mc")
+    from ltv.api import check_out_dir
+
+    check_out_dir(out_dir)
     summary = mc.run_campaign(cfg, args.runs, args.seed, out_dir, engine=args.engine, workers=args.workers,
                               batch_size=args.batch_size, scheduler=args.scheduler, progress=not args.quiet,
                               plots=not args.no_plots)
     print(f"campaign folder: {out_dir}")
     code = EXIT_OK
-    if apply_gates is not None and getattr(args, "assertions", None):
-        code = apply_gates(args, mc.gate_values(summary), suite=cfg["name"])
-    elif apply_gates is not None and getattr(args, "junit", None):
-        code = apply_gates(args, mc.gate_values(summary), suite=cfg["name"])
+    if apply_gates is not None and (getattr(args, "assertions", None) or getattr(args, "junit", None)):
+        code = apply_gates(args, mc.gate_values(summary), suite=cfg["name"], outcome="mc")
     return code
 
 

@@ -55,7 +55,7 @@ def cmd_run(args) -> int:
         result = fly(args.scenario, gnc_cmd=args.gnc_cmd, seed=args.seed, engine=args.engine, out=args.out,
                      mode=args.mode, overrides=parse_set(args.set), disperse=args.disperse, gnc=args.gnc,
                      gnc_timeout_s=args.gnc_timeout, gnc_wait_s=args.gnc_wait, progress=not args.quiet,
-                     **({"recording": False} if args.no_recording else {}))
+                     allow_foreign=args.allow_foreign, **({"recording": False} if args.no_recording else {}))
     summary, run_dir = result.summary, result.run_dir
     if args.engine == "ros" and summary.get("failure"):
         print(f"error: {summary['failure']} (logs in {run_dir / 'logs'})", file=sys.stderr)
@@ -68,7 +68,7 @@ def cmd_run(args) -> int:
     print(f"run folder: {run_dir}")
     code = result.exit_code
     if assertions or getattr(args, "junit", None):
-        gates = apply_gates(args, summary, "ltv.run")
+        gates = apply_gates(args, summary, "ltv.run", outcome="run")
         if assertions and code != EXIT_INTERRUPTED:
             code = gates
     live.finish(run_dir)  # tells where the .rrd is; with --serve keeps the viewer up until Ctrl-C
@@ -77,12 +77,19 @@ def cmd_run(args) -> int:
 
 def summary_line(summary: dict) -> str:
     td = summary["touchdown"]
+    impact = summary.get("impact")
     line = f"{summary['status']}: "
     if summary["status"] == "interrupted":
         line += f"by Ctrl-C at t = {summary.get('sim_time_s') or 0.0:.2f} s of flight  "
     if td:
         line += (f"T={td['time_s']:.2f} s  V={td['speed_mps']:.3f} m/s  X={td['x_m']:.3f} m  Z={td['z_m']:.3f} m  "
                  f"landing error {summary['landing_error_m']:.3f} m  ")
+    elif impact:
+        line += (f"impact at T={impact['time_s']:.2f} s  V={impact['speed_mps']:.3f} m/s  X={impact['x_m']:.3f} m  "
+                 f"Z={impact['z_m']:.3f} m (no touchdown, no landing error)  ")
+    if summary.get("intrusion"):
+        i = summary["intrusion"]
+        line += f"INTRUSION: {i['node']} on {i['topic']}  "
     if summary.get("max_accel_mps2") is not None:
         line += f"max accel {summary['max_accel_mps2']:.2f} m/s^2  "
     if summary.get("real_time_factor"):
@@ -113,6 +120,10 @@ def add_parser(sub) -> None:
                    help="watchdog: failsafe after S seconds without GNC commands (default 5)")
     r.add_argument("--gnc-wait", type=float, default=60.0, metavar="S",
                    help="how long to wait for an external GNC to appear (default 60)")
+    r.add_argument("--allow-foreign", action="store_true",
+                   help="ros engine, for test harnesses that inject on purpose: a publisher that was not in the "
+                        "graph at the readiness handshake does not stop the run as 'intrusion'; its messages go "
+                        "through the exact acceptance and are counted as foreign (docs/trust.md)")
     r.add_argument("--out", help="run folder (default runs/<scenario>-<timestamp>/)")
     r.add_argument("--seed", type=int, help="random seed (default: the scenario's run.seed)")
     r.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE", help=SET_HELP)
