@@ -83,7 +83,8 @@ def test_vertical_members_with_noise_and_dispersion_are_bit_identical():
     assert len({s.plant.model.vehicle.mass_initial_kg for s in systems}) == 3  # really dispersed
     for seed, res in zip(seeds, results):
         summary = assert_member_matches(cfg, seed, res)
-        assert summary["touchdown"] is not None
+        # it reached the ground (a 60 m hop of the default guidance may land or crash: issue 10)
+        assert (summary["touchdown"] or summary["impact"]) is not None
         assert res.trajectory.shape[1] == 4 and res.trajectory[-1, 0] == pytest.approx(res.sim_time_s, abs=0.03)
 
 
@@ -95,7 +96,7 @@ def test_horizontal_members_with_turbulence_are_bit_identical():
     systems, rngs = build_members(cfg, seeds, disperse=True)
     for seed, res in zip(seeds, fly_batch(systems, rngs)):
         summary = assert_member_matches(cfg, seed, res)
-        assert summary["touchdown"] is not None
+        assert (summary["touchdown"] or summary["impact"]) is not None
 
 
 def test_burnout_and_timeout_members_are_bit_identical():
@@ -121,7 +122,8 @@ def test_members_with_different_missions_share_a_batch():
     batch = stack(systems)
     assert isinstance(batch.gnc.guidance.mission.speed_mps, np.ndarray)
     for c, res in zip(cfgs, fly_batch(systems, rngs)):
-        assert assert_member_matches(c, 0, res, disperse=False)["touchdown"] is not None
+        s = assert_member_matches(c, 0, res, disperse=False)
+        assert (s["touchdown"] or s["impact"]) is not None  # reached the ground (short hops may crash: issue 10)
 
 
 def test_blocks_that_must_be_common_are_checked():

@@ -31,7 +31,8 @@ class HelpFormatter(argparse.RawDescriptionHelpFormatter, argparse.ArgumentDefau
 
 
 def parse_set(values: list[str]) -> dict:
-    """``--set section.key=value`` (value parsed as YAML) into a nested override mapping."""
+    """``--set section.key=value`` (value parsed as YAML) into a nested override mapping; a list section
+    takes an index, ``--set faults.0.fraction=0.3``."""
     import re
 
     from ltv_assembly.scenario import excerpt, safe_yaml
@@ -45,7 +46,7 @@ def parse_set(values: list[str]) -> dict:
         if not isinstance(item, str) or len(item) > 10_000:
             raise ScenarioError(f"--set {excerpt(item)}: expected section.key=value of at most 10000 characters")
         key = item.split("=", 1)[0].strip()
-        if "=" not in item or not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*\.[A-Za-z_][A-Za-z0-9_]*", key):
+        if "=" not in item or not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*(\.[0-9]{1,4})?\.[A-Za-z_][A-Za-z0-9_]*", key):
             raise ScenarioError(f"--set {excerpt(item)}: expected section.key=value, e.g. --set mission.speed_mps=12")
         raw = item.split("=", 1)[1]
         section, sub = key.split(".", 1)
