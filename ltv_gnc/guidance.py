@@ -47,14 +47,18 @@ class Mission:
     altitude_m: float = 400.0  # y_d
     distance_m: float = 0.0  # x_d (horizontal only)
     lateral_target_m: float = 0.0  # z_d
-    braking_altitude_m: float = 13.0  # y_f: not given by the paper; 13 m brakes 10 -> 1 m/s with the throttle in [0, 1] and reproduces T = 88.3 s
+    braking_altitude_m: float = 13.0  # y_f: where the final descent at V_y4 begins (not given by the paper)
     braking_speed_mps: float = 1.0  # V_y4
-    vertical_reference_accel_mps2: float = 0.0  # 0: raw steps
+    vertical_reference_accel_mps2: float = 0.0  # capability mode: upper bound of the V_yd ramps (0: none); paper mode: unused
     horizontal_reference_accel_mps2: float = 1.0
     touchdown_altitude_m: float = 0.05
     position_reference_speed_mps: float = 0.5  # top speed of the x reference toward x_d after the stop
     position_reference_accel_mps2: float = 0.05  # its acceleration limit (no velocity-reference step)
     settle_speed_mps: float = 0.05  # after the stop over x_d, descend once |V_x| is below this
+    guidance: str = "capability"  # 'capability' (phases planned from what the vehicle can do) or 'paper'
+    thrust_margin: float = 0.7  # share of the excess thrust T0/m - g a planned upward ramp may use
+    min_thrust_ratio: float = 0.5  # thrust kept >= this x weight while a ramp accelerates downward
+    propellant_reserve_kg: float = 2.0  # the planner's reserve (ltv_gnc.planner); not used in flight
 
     @property
     def target(self) -> tuple[float, float]:
@@ -74,6 +78,7 @@ class GuidanceState(NamedTuple):
     y_ref: float  # shaped altitude reference of the horizontal phase (integral of V_yd)
     x_ref: float  # shaped abscissa reference of the vertical phases (slews to x_d)
     vx_ref: float  # its rate, the velocity feed-forward of eq. (20)
+    vyd_plan: float = 0.1  # capability mode: V_yd before the throttle-lag filter (the planned reference)
 
 
 class GuidanceOutput(NamedTuple):
@@ -124,6 +129,56 @@ def _limit(u, limit, ops):
 
 ASCENT, HORIZONTAL, DESCENT, BRAKING, TOUCHDOWN = (int(p) for p in Phase)
 
+A_FLOOR_MPS2 = 0.05
+"""Smallest ramp acceleration the capability plan uses (a vehicle that cannot hover gets this, and the
+planner refuses its mission: :mod:`ltv_gnc.planner`)."""
+
+
+def ramp_limits(model: PlantModel, ms: Mission, mass, ops=SCALAR):
+    """The reference accelerations the capability plan may ask for at the estimated ``mass``.
+
+    Returns ``(a_up, a_dn, a_h)`` [m/s^2]:
+
+    * ``a_up`` (speeding up the ascent, braking the descent): ``thrust_margin`` (0.7) of the excess
+      acceleration of full thrust, eta (T0 u_max / m - g).  The other 30 % is the velocity loop's
+      authority to absorb the throttle lag (tau_T = 0.5 s: the tracking error of a ramp), the
+      dispersion of the true mass (2 % 1 sigma) and the drag of the ascent.
+    * ``a_dn`` (slowing the ascent at the apex or the level-off, speeding up the descent): the engine
+      is throttled down but kept at ``min_thrust_ratio`` (0.5) of the weight, a_dn = (1 - 0.5) g, so
+      that the thrust vector keeps its attitude authority (at zero throttle the gimbal has none).
+    * ``a_h`` (V_xd ramps of the horizontal flight): the tilt of the thrust, eta sqrt((T0 u_max / m)^2
+      - g^2).
+    Each is bounded by the scenario's ``vertical_reference_accel_mps2`` (resp.
+    ``horizontal_reference_accel_mps2``) when that is above 0, and floored at ``A_FLOOR_MPS2``.
+    Works on floats and (N,) arrays."""
+    veh, act = model.vehicle, model.actuators
+    g = model.gravity_mps2
+    t_w = veh.thrust_max_n * act.throttle_max / mass  # full-thrust acceleration
+    a_up = ms.thrust_margin * (t_w - g)
+    a_dn = g * (1.0 - ms.min_thrust_ratio) + 0.0 * mass
+    a_h = ms.thrust_margin * ops.sqrt(ops.maximum(t_w * t_w - g * g, 0.0))
+    cap_v, cap_h = ms.vertical_reference_accel_mps2, ms.horizontal_reference_accel_mps2
+    a_up = ops.where(cap_v > 0.0, ops.minimum(a_up, cap_v), a_up)
+    a_dn = ops.where(cap_v > 0.0, ops.minimum(a_dn, cap_v), a_dn)
+    a_h = ops.where(cap_h > 0.0, ops.minimum(a_h, cap_h), a_h)
+    return ops.maximum(a_up, A_FLOOR_MPS2), ops.maximum(a_dn, A_FLOOR_MPS2), ops.maximum(a_h, A_FLOOR_MPS2)
+
+
+def braking_profile(ms: Mission, y, vyd, a_up, lag_s, ops=SCALAR):
+    """The descent's velocity reference from the altitude (capability mode), negative down.
+
+    The braking from the descent speed to V_y4 at ``a_up`` must end at y_f (``braking_altitude_m``,
+    where the final V_y4 descent begins), so at altitude h above y_f the descent may be at most
+    sqrt(V_y4^2 + 2 a_up h) fast.  The altitude used is the one predicted one throttle lag ahead,
+    y + V_yd tau_T: the engine answers a command about tau_T late, in which time the vehicle still
+    covers |V_yd| tau_T (5 m at 10 m/s; 0.5 m at V_y4, so the final descent starts 0.5 m above y_f).
+    Being a function of the altitude and not of the time, the profile re-plans every tick: a
+    vehicle that lags behind it meets a reference that asks for more thrust, within the authority
+    kept by ``thrust_margin``."""
+    h = ops.maximum(y + vyd * lag_s - ms.braking_altitude_m, 0.0)
+    v4 = ms.braking_speed_mps
+    return -ops.minimum(ops.sqrt(v4 * v4 + 2.0 * a_up * h), ms.speed_mps)
+
 
 @dataclass(frozen=True)
 class Guidance:
@@ -161,7 +216,7 @@ class Guidance:
 
     def initial_state(self, vyd0: float = 0.1) -> GuidanceState:
         m = self.model.vehicle.mass_initial_kg
-        return GuidanceState(ASCENT, 0.0, vyd0, False, None, m, 0.0, 0.0, 0.0, 0.0)
+        return GuidanceState(ASCENT, 0.0, vyd0, False, None, m, 0.0, 0.0, 0.0, 0.0, vyd0)
 
     def initial_batch_state(self, members: int, vyd0: float = 0.1) -> GuidanceState:
         """The initial state of ``members`` members, leaves of shape (N,)."""
@@ -169,15 +224,70 @@ class Guidance:
         z = np.zeros(members)
         return GuidanceState(np.full(members, ASCENT), z, np.full(members, vyd0), np.zeros(members, dtype=bool),
                              None, np.array(np.broadcast_to(np.asarray(m, dtype=float), (members,))),
-                             z.copy(), z.copy(), z.copy(), z.copy())
+                             z.copy(), z.copy(), z.copy(), z.copy(), np.full(members, vyd0))
 
-    # -- phase manager -------------------------------------------------------
+    # -- phase manager, capability mode (the default) ------------------------------------------
+    def _advance_phase_capability(self, st: GuidanceState, pos, vel, ops) -> GuidanceState:
+        ms = self.mission
+        where, land, lnot = ops.where, ops.land, ops.lnot
+        phase, stopping = st.phase, st.stopping
+        x, y = pos[0], pos[1]
+        a_up, a_dn, a_h = ramp_limits(self.model, ms, st.mass_estimate, ops)
+        # ASCENT -> HORIZONTAL (scenario 2) or DESCENT: the V_yd -> 0 ramp at a_dn ends at y_d.
+        # The vehicle follows V_yd, the planned V_yd_plan delayed by the lag filter (tau_T): the ramp of
+        # V_yd_plan ends V_yd_plan^2 / (2 a_dn) higher, V_yd's tau_T V_yd later still.
+        tau = self.model.actuators.tau_throttle_s
+        r = st.vyd_plan
+        lead_a = where(r > 0.0, r * r / (2.0 * a_dn), 0.0) + ops.maximum(st.vyd, 0.0) * tau
+        go_a = land(phase == ASCENT, y >= ms.altitude_m - lead_a)
+        y_ref = where(go_a, ms.altitude_m - lead_a, st.y_ref)
+        # HORIZONTAL: stop over x_d (V_xd -> 0 at a_h), then DESCENT once settled.
+        in_h = phase == HORIZONTAL
+        stopping = ops.lor(stopping, land(in_h, land(lnot(stopping),
+                                                     x >= ms.distance_m - st.vxd * st.vxd / (2.0 * a_h))))
+        go_h = land(in_h, land(stopping, land(st.vxd <= 0.0, ops.fabs(vel[0]) <= ms.settle_speed_mps)))
+        x_ref, vx_ref = where(go_h, x, st.x_ref), where(go_h, vel[0], st.vx_ref)
+        # DESCENT -> BRAKING once the reference meets the braking profile below V; BRAKING -> TOUCHDOWN.
+        prof = braking_profile(ms, y, st.vyd, a_up, tau, ops)
+        go_d = land(phase == DESCENT, land(prof > -ms.speed_mps, r <= prof))
+        go_b = land(phase == BRAKING, y <= ms.touchdown_altitude_m)
+        after_ascent = HORIZONTAL if ms.kind == "horizontal" else DESCENT
+        phase = where(go_a, after_ascent, where(go_h, DESCENT, where(go_d, BRAKING, where(go_b, TOUCHDOWN, phase))))
+        return st._replace(phase=phase, stopping=stopping, y_ref=y_ref, x_ref=x_ref, vx_ref=vx_ref)
+
+    def _references_capability(self, st: GuidanceState, pos, ops) -> GuidanceState:
+        ms = self.mission
+        where = ops.where
+        phase = st.phase
+        t = self.period_s
+        a_up, a_dn, a_h = ramp_limits(self.model, ms, st.mass_estimate, ops)
+        in_h = phase == HORIZONTAL
+        vx_t = where(in_h, where(st.stopping, 0.0, ms.speed_mps), 0.0)
+        tau = self.model.actuators.tau_throttle_s
+        r = st.vyd_plan
+        prof = braking_profile(ms, pos[1], st.vyd, a_up, tau, ops)
+        prof = where(phase == BRAKING, ops.maximum(prof, r), prof)  # braking never speeds the descent up
+        vy_t = where(phase == ASCENT, ms.speed_mps,
+                     where(in_h, 0.0, where(phase == TOUCHDOWN, -ms.braking_speed_mps, prof)))
+        r_new = ops.clip(vy_t, r - a_dn * t, r + a_up * t)
+        # Throttle-lag filter: V_yd follows the plan with the engine's time constant, so the reference's
+        # acceleration changes no faster than the thrust can (no jerk the actuator cannot follow).
+        alpha = 1.0 - math.exp(-t / tau)
+        vyd = st.vyd + alpha * (r_new - st.vyd)
+        down = phase >= DESCENT  # DESCENT, BRAKING, TOUCHDOWN: the x reference slews to the target
+        x_mv, v_mv = _move_reference(st.x_ref, st.vx_ref, ms.target[0], ms.position_reference_speed_mps,
+                                     ms.position_reference_accel_mps2, t, ops)
+        y_ref = where(in_h, st.y_ref + 0.5 * (st.vyd + vyd) * t, st.y_ref)
+        return st._replace(vxd=_slew(st.vxd, vx_t, a_h * t, ops), vyd=vyd, y_ref=y_ref, vyd_plan=r_new,
+                           x_ref=where(down, x_mv, st.x_ref), vx_ref=where(down, v_mv, st.vx_ref))
+
+    # -- phase manager, paper mode ----------------------------------------------------------------
     def _advance_phase(self, st: GuidanceState, pos, vel, ops) -> GuidanceState:
         ms = self.mission
         where, land, lnot = ops.where, ops.land, ops.lnot
         phase, stopping = st.phase, st.stopping
         x, y = pos[0], pos[1]
-        av, ah = ms.vertical_reference_accel_mps2, ms.horizontal_reference_accel_mps2
+        av, ah = 0.0, ms.horizontal_reference_accel_mps2  # paper mode: raw V_yd steps
         # ASCENT -> HORIZONTAL (scenario 2) or DESCENT, the ramp ending at y_d.
         lead_a = _stop_distance(st.vyd, av, ops)
         go_a = land(phase == ASCENT, y >= ms.altitude_m - lead_a)
@@ -201,7 +311,7 @@ class Guidance:
         where = ops.where
         phase = st.phase
         t = self.period_s
-        av, ah = ms.vertical_reference_accel_mps2, ms.horizontal_reference_accel_mps2
+        av, ah = 0.0, ms.horizontal_reference_accel_mps2  # paper mode: raw V_yd steps
         in_h = phase == HORIZONTAL
         vx_t = where(in_h, where(st.stopping, 0.0, ms.speed_mps), 0.0)
         vy_t = where(phase == ASCENT, ms.speed_mps,
@@ -223,8 +333,12 @@ class Guidance:
         pos, vel, quat, rates = nav.position, nav.velocity, nav.quaternion, nav.body_rates
         ops = ops_for(pos[1])
         where = ops.where
-        st = self._advance_phase(st, pos, vel, ops)
-        st = self._references(st, ops)
+        if ms.guidance == "paper":
+            st = self._advance_phase(st, pos, vel, ops)
+            st = self._references(st, ops)
+        else:
+            st = self._advance_phase_capability(st, pos, vel, ops)
+            st = self._references_capability(st, pos, ops)
         phase = st.phase
         horizontal = phase == HORIZONTAL
         z_d = ms.lateral_target_m
