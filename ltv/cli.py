@@ -16,7 +16,7 @@ import sys
 from .commands.common import EXIT_BAD_INPUT, EXIT_INTERRUPTED
 from .scenario import ScenarioError
 
-COMMANDS = ("run", "trim", "linearize", "figures", "replay", "report", "mc", "envelope")
+COMMANDS = ("run", "plan", "trim", "linearize", "figures", "replay", "report", "mc", "envelope")
 
 
 def build_parser() -> argparse.ArgumentParser:

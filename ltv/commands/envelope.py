@@ -18,6 +18,9 @@ def cmd_envelope(args) -> int:
     from ltv.summary import default_run_dir
 
     cfg = load(args.scenario, parse_set(args.set))
+    from ltv.planning import vehicle_check
+
+    vehicle_check(cfg, force=args.force)  # a vehicle that cannot lift off has no envelope: exit 2
     kind = "altitude" if cfg["mission"]["kind"] == "vertical" else "distance"
     speeds = env.parse_list(args.speeds, "speeds")
     altitudes = env.parse_list(args.altitudes, "altitudes") if kind == "distance" else None
@@ -50,4 +53,5 @@ def add_parser(sub) -> None:
     p.add_argument("--out", help="output folder (default runs/<scenario>-envelope-<timestamp>/)")
     p.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE", help="override a scenario value")
     p.add_argument("--quiet", action="store_true", help="no progress line")
+    p.add_argument("--force", action="store_true", help="sweep even a vehicle the planner says cannot lift off")
     p.set_defaults(func=cmd_envelope)

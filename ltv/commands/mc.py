@@ -20,6 +20,9 @@ def cmd_mc(args) -> int:
 
     # Every argument is checked before anything is flown or written (exit 2, no folder).
     cfg = load(args.scenario, parse_set(args.set))
+    from ltv.planning import check
+
+    check(cfg, force=args.force)  # a mission beyond the nominal vehicle: exit 2, nothing flown or written
     mc.check_arguments(args.runs, args.seed, args.workers, args.batch_size, args.only, args.engine)
     if args.scheduler and args.engine == "ros":
         raise ScenarioError("--scheduler: the ros engine flies its graphs on this machine; use --engine batch")
@@ -81,6 +84,7 @@ def add_parser(sub) -> None:
     p.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE", help="override a scenario value")
     p.add_argument("--no-plots", action="store_true", help="skip the trajectory-beam figures")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--force", action="store_true", help="fly a mission the planner refuses (ltv plan)")
     if add_gate_arguments is not None:
         add_gate_arguments(p)
     p.set_defaults(func=cmd_mc)

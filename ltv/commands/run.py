@@ -28,6 +28,11 @@ def cmd_run(args) -> int:
         for message in bad:
             print(f"error: {message}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    from ltv.planning import check
+
+    plan = check(load(args.scenario, parse_set(args.set)), force=args.force)  # exit 2 before anything flies
+    if not args.quiet:
+        print(f"plan: {'feasible' if plan.feasible else 'REFUSED (--force)'}: {plan.reason}", file=sys.stderr)
     from ltv.ros.rerun_bridge import rerun_live
 
     with rerun_live(args) as live:  # --rerun / --serve: a Rerun bridge node joins the graph
@@ -80,6 +85,8 @@ def add_parser(sub) -> None:
     r.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE", help="override a scenario value")
     r.add_argument("--disperse", action="store_true", help="draw the section 6.3 parameter dispersion from the seed")
     r.add_argument("--quiet", action="store_true", help="no progress line")
+    r.add_argument("--force", action="store_true",
+                   help="fly a mission the planner refuses (ltv plan): by default it exits 2 before flying")
     r.add_argument("--rerun", nargs="?", const="", metavar="OUT.rrd",
                    help="ros engine: record a Rerun visualisation live (default RUN_DIR/run.rrd; "
                         "give the option after SCENARIO)")

@@ -1,0 +1,38 @@
+"""``ltv plan SCENARIO [--set ...]``: what the planner predicts for a mission, before anything flies.
+
+Prints the phase timeline (start time, altitude, abscissa), the propellant needed against the
+propellant available with the reserve, the peak acceleration and throttle, and the verdict
+(:mod:`ltv_gnc.planner`).  Exit 0 for a mission the vehicle can fly, 2 for one it cannot (the
+message names the limiting quantity); ``--json`` writes the plan as JSON on stdout.
+"""
+from __future__ import annotations
+
+import json
+import sys
+
+from ltv.scenario import load
+
+from .common import EXIT_BAD_INPUT, EXIT_OK, parse_set
+
+
+def cmd_plan(args) -> int:
+    from ltv.planning import plan
+
+    cfg = load(args.scenario, parse_set(args.set))
+    p = plan(cfg)
+    if args.json:
+        print(json.dumps(p.as_dict(), indent=2))
+    else:
+        print(p.describe())
+    if not p.feasible:
+        print(f"error: {cfg['name']}: mission beyond the vehicle (limiting: {p.limiting}): {p.reason}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    return EXIT_OK
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("plan", help="predict a mission (timeline, propellant, peak acceleration) and say if it is flyable")
+    p.add_argument("scenario", help="scenario YAML file, e.g. scenarios/case1.yaml")
+    p.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE", help="override a scenario value")
+    p.add_argument("--json", action="store_true", help="the plan as JSON")
+    p.set_defaults(func=cmd_plan)

@@ -1,0 +1,235 @@
+"""Mission planner: will the vehicle fly this mission, and how?  A model, not a lookup.
+
+The planner flies the mission once, ahead of time, on a reduced model of the vehicle and
+its GNC, and predicts the phase timeline (start time, altitude and abscissa of every
+phase), the flight time, the propellant needed against the propellant available with the
+scenario's reserve (``mission.propellant_reserve_kg``), the peak acceleration, the peak
+throttle, the touchdown speed, and a verdict naming the limiting quantity.
+
+The reduced model (every equation is the full model's, only the degrees of freedom are fewer):
+
+* **Guidance**: the very phase manager and reference generator of
+  :class:`ltv_gnc.guidance.Guidance` (capability or paper mode) are called every GNC period,
+  so the phase plan -- ramps from the thrust available at the estimated mass, braking
+  profile, lag filter, stop over x_d, settling, the x reference -- is not re-derived here.
+* **Vertical channel**: the throttle law of (18)-(19) for a vertical attitude (a_11 = 0,
+  a_12 = 1): u_T = u_T0 - k7 (V_y - V_yd) - u_y, with u_y = k9 (V_y - V_yd) in the vertical
+  phases (20) and k10 (y - y_0d) + k9 V_y... in the horizontal one (21); the base signal u_T0
+  balances weight and drag (40)-(42) at the reference velocity; the command is clipped to
+  [0, 1] and passed through the first-order throttle lag (25), tau_T; thrust T0 delta_T, mass
+  flow T0 delta_T / (Isp g0) (7), drag 1/2 rho S Cd(Re) |V| V with the plant's ISA and Morrison
+  Cd (22)-(23).  Along the vertical this is the whole of the flight's longitudinal dynamics
+  except the attitude (which the thrust vector holds within a degree of vertical).
+* **Horizontal channel** (scenario 2): V_x follows V_xd as a first-order lag of
+  ``HORIZONTAL_LAG_S``: V_x is steered through the attitude (u_x of (21) tilts the vehicle, the
+  tilt tilts the thrust), whose closed loop answers a 1 m/s^2 V_xd ramp about 0.6 s late in
+  the full model (case 2, 7 m/s); the thrust's horizontal component m a_x + D_x is taken from
+  its magnitude.  After the stop over x_d the descent waits until |V_x| <= ``settle_speed_mps``,
+  as the guidance does.
+
+What it does not model: the attitude dynamics and their noise, wind, dispersions.  The
+verdict therefore keeps margins: the reserve of propellant, the 2 m/s touchdown limit.
+The reduced model is integrated at ``STEP_S`` (0.05 s) with the exact discretisation of
+the throttle lag: about 0.1-0.5 s of computing for a flight on an idle machine.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field, replace
+
+from ltv_plant.aero import sphere_cd
+from ltv_plant.atmosphere import density_viscosity
+from ltv_plant.constants import G0
+from ltv_plant.ops import SCALAR
+
+from .guidance import ASCENT, BRAKING, DESCENT, HORIZONTAL, TOUCHDOWN, Guidance, Phase
+
+A_MAX_MPS2 = 30.0  # section 6.1: maximum acceleration during a manoeuvre
+STEP_S = 0.05  # the planner's step (the flight's GNC runs at 0.02 s)
+HORIZONTAL_LAG_S = 0.6  # V_x behind V_xd (attitude loop), see the module docstring
+HORIZON_S = 5000.0  # the planner flies until touchdown or burnout (70 kg last < 500 s at any throttle that flies)
+LIMITS = ("lift-off thrust", "propellant", "touchdown speed", "acceleration")
+"""What a refusal can name.  ``run.timeout_s`` is not one of them: a run may be cut short on purpose;
+a plan that lands after it says so in its ``note``."""
+
+
+@dataclass
+class PhaseEvent:
+    phase: str
+    time_s: float
+    altitude_m: float
+    x_m: float
+
+
+@dataclass
+class Plan:
+    """What the planner predicts for a mission, and its verdict."""
+
+    feasible: bool
+    limiting: str | None  # one of LIMITS, None when feasible
+    reason: str  # one sentence naming the quantity (refused) or the margin (admitted)
+    phases: list[PhaseEvent] = field(default_factory=list)
+    flight_time_s: float | None = None
+    touchdown_speed_mps: float | None = None
+    propellant_needed_kg: float = 0.0
+    propellant_available_kg: float = 0.0
+    reserve_kg: float = 0.0
+    peak_accel_mps2: float = 0.0
+    peak_throttle: float = 0.0
+    guidance: str = "capability"
+    note: str = ""  # e.g. the run's timeout_s ends the flight before the planned touchdown
+
+    @property
+    def propellant_left_kg(self) -> float:
+        return self.propellant_available_kg - self.propellant_needed_kg
+
+    def as_dict(self) -> dict:
+        d = asdict(self)
+        d["propellant_left_kg"] = self.propellant_left_kg
+        return d
+
+    def describe(self) -> str:
+        lines = [f"plan ({self.guidance} guidance): " + ("feasible" if self.feasible else "REFUSED") + f": {self.reason}"]
+        if self.note:
+            lines.append(f"  note: {self.note}")
+        lines.append(f"  {'phase':<10} {'t [s]':>8} {'y [m]':>9} {'x [m]':>9}")
+        for e in self.phases:
+            lines.append(f"  {e.phase:<10} {e.time_s:8.2f} {e.altitude_m:9.2f} {e.x_m:9.2f}")
+        if self.flight_time_s is not None:
+            lines.append(f"  touchdown at {self.flight_time_s:.2f} s, {self.touchdown_speed_mps:.2f} m/s")
+        lines.append(f"  propellant: needs {self.propellant_needed_kg:.2f} kg of {self.propellant_available_kg:.2f} kg "
+                     f"(reserve {self.reserve_kg:.2f} kg, {self.propellant_left_kg:.2f} kg left at touchdown)")
+        lines.append(f"  peak acceleration {self.peak_accel_mps2:.2f} m/s^2 (limit {A_MAX_MPS2:g}), "
+                     f"peak throttle {self.peak_throttle:.2f}")
+        return "\n".join(lines)
+
+
+def _drag_accel(model, y, vx, vy, mass):
+    """Drag per unit mass (x, y components) at the velocity (vx, vy), no wind (22)-(23)."""
+    veh = model.vehicle
+    speed = math.sqrt(vx * vx + vy * vy)
+    if speed == 0.0:
+        return 0.0, 0.0
+    rho, mu = density_viscosity(max(y, 0.0), SCALAR)
+    cd = veh.cd_scale * sphere_cd(rho * speed * veh.diameter_m / mu, SCALAR)
+    k = 0.5 * rho * veh.reference_area_m2 * cd * speed / mass
+    return -k * vx, -k * vy
+
+
+def plan_mission(guidance: Guidance, initial_position=(0.0, 0.1, 0.0), initial_velocity=(0.0, 0.1, 0.0),
+                 timeout_s: float = 600.0, crash_speed_mps: float = 2.0, arm_altitude_m: float = 1.0,
+                 step_s: float = STEP_S) -> Plan:
+    """Fly ``guidance``'s mission on the reduced model of the module docstring; return the :class:`Plan`.
+
+    ``step_s``: the planner's GNC period and integration step (the guidance's references are
+    generated at this period; 0.05 s keeps the predictions within 0.5 % of the 0.02 s ones)."""
+    guidance = replace(guidance, period_s=step_s)
+    model, ms, g_ = guidance.model, guidance.mission, guidance.gains
+    veh, act = model.vehicle, model.actuators
+    grav = model.gravity_mps2
+    t0, mdot_max = veh.thrust_max_n, veh.mass_flow_max_kgps
+    m0, m_dry = veh.mass_initial_kg, veh.mass_dry_kg
+    reserve = ms.propellant_reserve_kg
+    base = dict(propellant_available_kg=veh.propellant_kg, reserve_kg=reserve, guidance=ms.guidance)
+
+    lift = t0 * act.throttle_max / m0 - grav
+    if lift <= 0.0:
+        return Plan(False, "lift-off thrust", f"full thrust gives T0/m - g = {lift:.2f} m/s^2 at {m0:g} kg: "
+                    f"the vehicle cannot lift off", **base)
+
+    dt = guidance.period_s
+    lag = 1.0 - math.exp(-dt / act.tau_throttle_s)
+    lag_x = 1.0 - math.exp(-dt / HORIZONTAL_LAG_S)
+    st = guidance.initial_state(initial_velocity[1])
+    x, y = float(initial_position[0]), float(initial_position[1])
+    vx, vy = float(initial_velocity[0]), float(initial_velocity[1])
+    mass = m0
+    delta = m0 * grav / t0  # the engine runs at the hover trim at t = 0 (ltv_plant.plant)
+    armed = y > arm_altitude_m
+    events = [PhaseEvent(Phase(ASCENT).name, 0.0, y, x)]
+    last_phase = ASCENT
+    peak_a, peak_u = 0.0, 0.0
+    t = 0.0
+    fuel_out = None
+    touchdown = None
+    horizontal_kind = ms.kind == "horizontal"
+    k7, k9, k10 = g_.k7, g_.k9, g_.k10
+    while t < HORIZON_S:
+        nav_pos, nav_vel = (x, y, 0.0), (vx, vy, 0.0)
+        if ms.guidance == "paper":
+            st = guidance._advance_phase(st, nav_pos, nav_vel, SCALAR)
+            st = guidance._references(st, SCALAR)
+        else:
+            st = guidance._advance_phase_capability(st, nav_pos, nav_vel, SCALAR)
+            st = guidance._references_capability(st, nav_pos, SCALAR)
+        ph = int(st.phase)
+        if ph != last_phase:
+            events.append(PhaseEvent(Phase(ph).name, t, y, x))
+            last_phase = ph
+        horizontal = ph == HORIZONTAL
+        vxd = st.vxd if horizontal else 0.0
+        # Base signal u_T0: the thrust that balances weight and drag at the reference velocity (40)-(42).
+        dxr, dyr = _drag_accel(model, y, vxd, st.vyd, mass)
+        u0 = mass * math.sqrt(dxr * dxr + (grav - dyr) ** 2) / t0
+        # Throttle law (18)-(21) for the vertical attitude.
+        ev = vy - st.vyd
+        u_y = k10 * (y - st.y_ref) + k9 * vy - k9 * st.vyd if horizontal else k9 * ev
+        u_t = min(max(u0 - k7 * ev - u_y, act.throttle_min), act.throttle_max)
+        if mass <= m_dry:
+            u_t = 0.0
+            if fuel_out is None:
+                fuel_out = t
+        peak_u = max(peak_u, u_t)
+        # The GNC's mass estimate: eq. (7) integrated with its own commands, as Guidance.step does.
+        st = st._replace(mass_estimate=max(m_dry, st.mass_estimate - mdot_max * u_t * dt))
+        # Horizontal channel: V_x behind its reference (V_xd in the horizontal phase; the x reference's
+        # rate plus its position error k8 (x - x_ref) in the vertical ones, eq. (20)).
+        vx_target = vxd if horizontal else (st.vx_ref - g_.k8 * (x - st.x_ref) if ph >= DESCENT else 0.0)
+        vx_new = vx + lag_x * (vx_target - vx)
+        ax = (vx_new - vx) / dt
+        # Vertical channel: thrust (after the lag) minus the share tilted for a_x, weight, drag.
+        thrust = t0 * delta
+        dx, dy = _drag_accel(model, y, vx, vy, mass)
+        tx = mass * (ax - dx)
+        ty = math.sqrt(max(thrust * thrust - tx * tx, 0.0))
+        ay = ty / mass - grav + dy
+        peak_a = max(peak_a, math.hypot(ax, ay))
+        y_old, vy_old = y, vy
+        x += 0.5 * (vx + vx_new) * dt
+        vx = vx_new
+        y += vy * dt + 0.5 * ay * dt * dt
+        vy += ay * dt
+        mass = max(m_dry, mass - mdot_max * delta * dt)
+        delta += lag * (u_t - delta)
+        t += dt
+        if not armed and y > arm_altitude_m:
+            armed = True
+        if armed and y <= 0.0:
+            f = y_old / (y_old - y) if y_old != y else 1.0  # touchdown inside the step (linear)
+            v_td = vy_old + f * (vy - vy_old)
+            touchdown = (t - dt + f * dt, math.hypot(vx, v_td))
+            break
+        if fuel_out is not None and y <= 0.0:
+            break
+    needed = m0 - mass
+    common = dict(phases=events, propellant_needed_kg=needed, peak_accel_mps2=peak_a, peak_throttle=peak_u, **base)
+    if touchdown is None or fuel_out is not None:
+        if fuel_out is not None or mass <= m_dry + 1e-9:
+            return Plan(False, "propellant", f"the propellant ({veh.propellant_kg:.1f} kg) runs out at t = "
+                        f"{fuel_out if fuel_out is not None else t:.1f} s, before touchdown", **common)
+        return Plan(False, "propellant", f"no touchdown within {HORIZON_S:g} s", **common)
+    t_td, v_td = touchdown
+    common.update(flight_time_s=t_td, touchdown_speed_mps=v_td)
+    if t_td > timeout_s:
+        common["note"] = f"the run's timeout_s ({timeout_s:g} s) ends the flight before the planned touchdown"
+    events.append(PhaseEvent("LANDED", t_td, 0.0, x))
+    if needed + reserve > veh.propellant_kg:
+        return Plan(False, "propellant", f"needs {needed:.1f} kg of propellant with a {reserve:g} kg reserve, "
+                    f"the vehicle has {veh.propellant_kg:g} kg", **common)
+    if v_td > crash_speed_mps:
+        return Plan(False, "touchdown speed", f"touches down at {v_td:.2f} m/s, above the {crash_speed_mps:g} m/s limit",
+                    **common)
+    if peak_a > A_MAX_MPS2:
+        return Plan(False, "acceleration", f"peak acceleration {peak_a:.1f} m/s^2 above {A_MAX_MPS2:g} m/s^2", **common)
+    return Plan(True, None, f"lands at {t_td:.1f} s with {veh.propellant_kg - needed:.1f} kg of propellant left "
+                f"(reserve {reserve:g} kg)", **common)
