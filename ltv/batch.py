@@ -216,7 +216,7 @@ def fly_batch(systems: Sequence[System], rngs: Sequence[dict], trajectory_every:
     base = plant.period_s
     n_wind, n_sens = ticks_per_period(wind, base), ticks_per_period(sensors, base)
     n_gnc, n_rcs = ticks_per_period(gnc, base), ticks_per_period(rcs, base)
-    truth_fed = system.navigation_mode == "truth"
+    truth_fed = system.truth_fed
     members = np.arange(n_total)
     rng_sens = [r["sensors"] for r in rngs]
     rng_wind = [r["wind"] for r in rngs]

@@ -60,6 +60,11 @@ class System:
     mission: Mission
 
     @property
+    def truth_fed(self) -> bool:
+        """The GNC also reads the true state: ``navigation.mode`` truth, or paper (true velocity and rates)."""
+        return self.navigation_mode in ("truth", "paper")
+
+    @property
     def blocks(self):
         return (self.wind, self.sensors, self.gnc, self.rcs, self.plant)
 
@@ -121,7 +126,8 @@ def build(cfg: dict, seed: int | None = None, disperse: bool = False) -> tuple[S
     nav = Navigator(gnc_period, cfg["navigation"]["accel_sigma_mps2"], pos_sigma, tuple(ic["velocity_mps"]),
                     nominal.gravity_mps2)
     ms = mission(cfg)
-    gnc = Gnc(nav, Guidance(nominal, ms, Gains(**cfg["gains"]), gnc_period), gnc_period)
+    gnc = Gnc(nav, Guidance(nominal, ms, Gains(**cfg["gains"]), gnc_period), gnc_period,
+              navigation_mode=cfg["navigation"]["mode"])
     rc = cfg["rcs"]
     rcs = PwpfModulator(PwpfParams(gain=rc["gain"], tau_s=rc["tau_s"], u_on=rc["u_on"], u_off=rc["u_off"]),
                         1.0 / r["rcs_hz"])

@@ -59,7 +59,7 @@ def fly(system: System, rngs: dict, progress: Callable | None = None, record_eve
     base = plant.period_s
     n_wind, n_sens = ticks_per_period(wind, base), ticks_per_period(sensors, base)
     n_gnc, n_rcs = ticks_per_period(gnc, base), ticks_per_period(rcs, base)
-    truth_fed = system.navigation_mode == "truth"
+    truth_fed = system.truth_fed
     rng_sens, rng_wind = rngs["sensors"], rngs["wind"]
 
     ps = plant.initial_state()

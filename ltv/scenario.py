@@ -151,7 +151,9 @@ SCHEMA: dict[str, dict[str, Field]] = {
         "accel_noise_mps2": F(0.0, 0.0, 100.0, "m/s^2"),
     },
     "navigation": {
-        "mode": S("estimator", ("estimator", "truth"), "velocity from the IMU+position filter, or truth"),
+        "mode": S("estimator", ("estimator", "truth", "paper"), "estimator: position and velocity from the "
+                  "IMU+position filter; truth: the true state; paper: raw measured position and attitude, true "
+                  "velocity and body rates"),
         "accel_sigma_mps2": F(0.5, 1e-6, 100.0, "m/s^2", "filter process noise"),
     },
     "dispersion": {

@@ -30,6 +30,7 @@ class Gnc:
     guidance: Guidance
     period_s: float = 0.02
     name: str = "gnc"
+    navigation_mode: str = "estimator"  # 'estimator', 'truth' or 'paper' (see step)
 
     def initial_state(self) -> GncState:
         return GncState(self.navigator.initial_state(), self.guidance.initial_state())
@@ -39,9 +40,19 @@ class Gnc:
         return GncState(self.navigator.initial_batch_state(members), self.guidance.initial_batch_state(members))
 
     def step(self, t, state: GncState, readings, rng=None, truth: NavEstimate | None = None):
-        """One GNC update from ``readings`` (SensorReadings); ``truth`` replaces the estimate when given."""
+        """One GNC update from ``readings`` (SensorReadings).
+
+        ``truth`` (given by the engines in the ``truth`` and ``paper`` navigation modes) replaces the
+        estimate: all of it in ``truth`` mode; in ``paper`` mode only the velocity and the body rates,
+        the position and the attitude being the raw sensor readings (noise included) -- what the
+        paper's GNC is read to have used (section 6.3 puts the noise on the attitude and position
+        sensors; the law (18)-(21) feeds back V and p, q, r, for which no sensor is described)."""
         nav_state, estimate = self.navigator.step(t, state.nav, readings)
         if truth is not None:
-            estimate = truth
+            if self.navigation_mode == "paper":
+                estimate = NavEstimate(tuple(readings.position_m), truth.velocity, tuple(readings.quaternion),
+                                       truth.body_rates)
+            else:
+                estimate = truth
         g_state, command = self.guidance.step(t, state.guidance, estimate)
         return GncState(nav_state, g_state), GncOutput(command, estimate)

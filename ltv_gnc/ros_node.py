@@ -25,7 +25,7 @@ class GncNode(LtvNode):
         self.gnc = self.system.gnc
         self.state = self.gnc.initial_state()
         self.n_gnc = self.ticks("gnc_hz")
-        self.truth_fed = self.system.navigation_mode == "truth"
+        self.truth_fed = self.system.truth_fed
         self.pub = {k: self.publisher(k) for k in ("command", "status")}
         self.inbox: dict[str, dict[int, tuple]] = {"imu": {}, "pose": {}, "truth": {}}
         self.subscription("imu", lambda m: self.on_input("imu", m))

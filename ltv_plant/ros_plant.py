@@ -47,7 +47,7 @@ class PlantNode(LtvNode):
         self.plant = self.system.plant
         gmax = self.plant.model.actuators.gimbal_max_rad
         self.ranges = {"command": {"gimbal_n_cmd": (-gmax, gmax), "gimbal_m_cmd": (-gmax, gmax)}}
-        truth_fed = self.system.navigation_mode == "truth"
+        truth_fed = self.system.truth_fed
         self.pub = {"truth_pose": self.publisher("truth_pose")}
         # the RCS driver ticks on /clock in lockstep only
         self.pub["clock"] = self.publisher("clock", expect=len(contract.TOPIC["clock"].subscribers)

@@ -60,10 +60,9 @@ def test_vertical_envelope_on_a_coarse_grid_finds_a_fuel_limited_peak(tmp_path):
 
 
 def test_fixed_braking_altitude_is_limited_by_the_final_speed(tmp_path):
-    """The paper's raw V_yd steps: at 16 m/s a 13 m braking altitude cannot shed the speed of the still
-    heavy vehicle: V_final_max."""
-    cfg = load(ROOT / "scenarios" / "case1.yaml", {"mission": {"vertical_reference_accel_mps2": 0.0,
-                                                               "braking_altitude_m": 13.0}})
+    """Paper mode (the raw V_yd steps of the law as printed): at 16 m/s a 13 m braking altitude cannot
+    shed the speed of the still heavy vehicle: V_final_max."""
+    cfg = load(ROOT / "scenarios" / "case1.yaml", {"mission": {"guidance": "paper", "braking_altitude_m": 13.0}})
     res = env.run_envelope(cfg, tmp_path / "fixed", [16.0], candidates=2, rounds=1, braking_rule="fixed",
                            progress=False, lower=150.0, upper=200.0)
     (p,) = res["points"]

@@ -1,0 +1,233 @@
+"""The mission grid of issue 10: does the reference GNC fly every mission the planner admits?
+
+Every mission of the grid is planned (:mod:`ltv.planning`) and then flown regardless of the
+verdict (as ``--force`` would), with the batch engine, the section 6.3 sensor noise and parameter
+dispersions on, ``seeds`` members per mission.  The acceptance of issue 10:
+
+* every member of an admitted mission lands: touchdown speed <= 2 m/s (V_final max of 6.1),
+  within 0.5 m of its target, acceleration <= 30 m/s^2; the mean touchdown speed over the
+  admitted grid is at most 1.2 m/s;
+* every member of a refused mission fails (crash, propellant exhausted, timeout, a limit
+  exceeded) or lands with less than the planner's reserve left: no false refusals;
+* the planner's propellant and flight time are within 5 % of the flown ones (mean of the members).
+
+``python -m ltv.mission_grid --out DIR`` flies the whole grid and writes ``mission_grid.csv``,
+``mission_grid.json`` and ``mission_grid.png`` (admitted/refused, touchdown speed).
+"""
+from __future__ import annotations
+
+import argparse
+import itertools
+import json
+import math
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+VERTICAL = {"altitude_m": (10, 25, 60, 120, 250, 500, 1200, 2000), "speed_mps": (1, 3, 6, 10, 14, 18, 22, 26, 30)}
+HORIZONTAL = {"altitude_m": (20, 80, 300, 600), "distance_m": (50, 250, 750, 1500, 3000), "speed_mps": (3, 7, 12, 18)}
+V_TOUCHDOWN_MAX, LANDING_RADIUS_M, A_MAX, V_MEAN_MAX, PLAN_TOLERANCE = 2.0, 0.5, 30.0, 1.2, 0.05
+
+
+def full_grid() -> list[tuple[str, dict]]:
+    out = [("case1", {"altitude_m": float(a), "speed_mps": float(v)})
+           for a, v in itertools.product(VERTICAL["altitude_m"], VERTICAL["speed_mps"])]
+    out += [("case2", {"altitude_m": float(a), "distance_m": float(d), "speed_mps": float(v)})
+            for a, d, v in itertools.product(HORIZONTAL["altitude_m"], HORIZONTAL["distance_m"], HORIZONTAL["speed_mps"])]
+    return out
+
+
+@dataclass
+class Mission:
+    scenario: str
+    mission: dict
+    plan: object = None
+    members: list = field(default_factory=list)  # run summaries
+
+    @property
+    def admitted(self) -> bool:
+        return bool(self.plan.feasible)
+
+    def member_ok(self, s: dict) -> bool:
+        td = s["touchdown"]
+        return (s["status"] == "landed" and td is not None and td["speed_mps"] <= V_TOUCHDOWN_MAX
+                and s["landing_error_m"] <= LANDING_RADIUS_M and s["max_accel_mps2"] <= A_MAX)
+
+    def member_failed_or_short(self, s: dict, propellant_kg: float) -> bool:
+        """A refused mission's member: failed, or landed with less than the reserve left."""
+        if not self.member_ok(s):
+            return True
+        return propellant_kg - s["fuel_used_kg"] < self.plan.reserve_kg
+
+
+def configs(missions: list[Mission], seeds) -> list[tuple[dict, int]]:
+    from .scenario import load
+
+    out = []
+    for m in missions:
+        cfg = load(ROOT / "scenarios" / f"{m.scenario}.yaml", {"mission": m.mission, "sensors": {"enabled": True}})
+        out += [(cfg, s) for s in seeds]
+    return out
+
+
+def plan_and_fly(grid: list[tuple[str, dict]], seeds=(0, 1, 2), chunk: int = 128, progress: bool = False) -> list[Mission]:
+    """Plan every mission, fly every member (vertical and horizontal in separate batches)."""
+    from .batch import build_members, fly_batch
+    from .planning import plan
+    from .scenario import load
+    from .summary import summarise
+
+    missions = [Mission(sc, dict(m)) for sc, m in grid]
+    for m in missions:
+        m.plan = plan(load(ROOT / "scenarios" / f"{m.scenario}.yaml", {"mission": m.mission}))
+    t0 = time.perf_counter()
+    for kind in ("case1", "case2"):
+        group = [m for m in missions if m.scenario == kind]
+        jobs = [(m, cfg, s) for m, (cfg, s) in zip([m for m in group for _ in seeds], configs(group, seeds))]
+        for a in range(0, len(jobs), chunk):
+            part = jobs[a:a + chunk]
+            systems, rngs = build_members(part[0][1], [s for _, _, s in part], disperse=True,
+                                          configs=[c for _, c, _ in part])
+            for (m, cfg, s), sy, r in zip(part, systems, fly_batch(systems, rngs, trajectory_every=10 ** 9)):
+                summ = summarise(cfg, sy, r.flight_result(), "batch", s)
+                if r.error:
+                    summ["status"] = "error"
+                m.members.append(summ)
+            if progress:
+                print(f"  {kind}: {min(a + chunk, len(jobs))}/{len(jobs)} members, {time.perf_counter() - t0:.0f} s",
+                      file=sys.stderr, flush=True)
+    return missions
+
+
+def verdicts(missions: list[Mission], propellant_kg: float = 70.0) -> dict:
+    """The acceptance of the module docstring, as counts and lists of the offending missions."""
+    admitted = [m for m in missions if m.admitted]
+    refused = [m for m in missions if not m.admitted]
+    bad_admitted = [m for m in admitted if not all(m.member_ok(s) for s in m.members)]
+    false_refusals = [m for m in refused if not all(m.member_failed_or_short(s, propellant_kg) for s in m.members)]
+    speeds = [s["touchdown"]["speed_mps"] for m in admitted for s in m.members if s["touchdown"]]
+    plan_errors = []
+    for m in admitted:
+        landed = [s for s in m.members if s["touchdown"] and s["status"] == "landed"]
+        if not landed:
+            continue
+        t = sum(s["touchdown"]["time_s"] for s in landed) / len(landed)
+        f = sum(s["fuel_used_kg"] for s in landed) / len(landed)
+        plan_errors.append((m, (m.plan.flight_time_s - t) / t, (m.plan.propellant_needed_kg - f) / f))
+    worst_t = max(plan_errors, key=lambda e: abs(e[1]), default=None)
+    worst_f = max(plan_errors, key=lambda e: abs(e[2]), default=None)
+    return {
+        "missions": len(missions), "admitted": len(admitted), "refused": len(refused),
+        "members": sum(len(m.members) for m in missions),
+        "admitted_failures": [(m.scenario, m.mission) for m in bad_admitted],
+        "false_refusals": [(m.scenario, m.mission) for m in false_refusals],
+        "mean_touchdown_speed_admitted_mps": sum(speeds) / len(speeds) if speeds else math.nan,
+        "max_plan_time_error": abs(worst_t[1]) if worst_t else 0.0,
+        "max_plan_time_error_at": (worst_t[0].scenario, worst_t[0].mission) if worst_t else None,
+        "max_plan_propellant_error": abs(worst_f[2]) if worst_f else 0.0,
+        "max_plan_propellant_error_at": (worst_f[0].scenario, worst_f[0].mission) if worst_f else None,
+        "refusals_by_limit": {lim: sum(1 for m in refused if m.plan.limiting == lim)
+                              for lim in sorted({m.plan.limiting for m in refused})},
+    }
+
+
+def rows(missions: list[Mission]) -> list[dict]:
+    out = []
+    for m in missions:
+        landed = [s for s in m.members if s["touchdown"]]
+        out.append({"scenario": m.scenario, **m.mission, "admitted": m.admitted, "limiting": m.plan.limiting or "",
+                    "plan_T_s": m.plan.flight_time_s, "plan_fuel_kg": m.plan.propellant_needed_kg,
+                    "statuses": "+".join(s["status"] for s in m.members),
+                    "V_max_mps": max((s["touchdown"]["speed_mps"] for s in landed), default=None),
+                    "err_max_m": max((s["landing_error_m"] for s in landed), default=None),
+                    "T_mean_s": (sum(s["touchdown"]["time_s"] for s in landed) / len(landed)) if landed else None,
+                    "fuel_mean_kg": sum(s["fuel_used_kg"] for s in m.members) / len(m.members),
+                    "ok": all(m.member_ok(s) for s in m.members)})
+    return out
+
+
+def plot(missions: list[Mission], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 1 + len(HORIZONTAL["altitude_m"]), figsize=(17, 4.2),
+                             gridspec_kw={"width_ratios": [1.6] + [1] * len(HORIZONTAL["altitude_m"])})
+    cmap, norm = plt.get_cmap("viridis"), matplotlib.colors.Normalize(0.8, 2.0)
+
+    def cell(ax, xi, yi, m):
+        vs = [s["touchdown"]["speed_mps"] for s in m.members if s["touchdown"]]
+        ok = all(m.member_ok(s) for s in m.members)
+        if m.admitted:
+            color = cmap(norm(max(vs))) if vs else "red"
+            ax.add_patch(plt.Rectangle((xi - 0.45, yi - 0.45), 0.9, 0.9, color=color))
+            if not ok:
+                ax.text(xi, yi, "x", ha="center", va="center", color="red", fontsize=12, weight="bold")
+        else:
+            ax.add_patch(plt.Rectangle((xi - 0.45, yi - 0.45), 0.9, 0.9, fill=False, hatch="///", color="0.6"))
+            ax.text(xi, yi, {"propellant": "P", "touchdown speed": "V", "acceleration": "A",
+                             "lift-off thrust": "T"}.get(m.plan.limiting, "?"), ha="center", va="center", fontsize=7)
+
+    ver = [m for m in missions if m.scenario == "case1"]
+    ax = axes[0]
+    for m in ver:
+        cell(ax, VERTICAL["speed_mps"].index(int(m.mission["speed_mps"])),
+             VERTICAL["altitude_m"].index(int(m.mission["altitude_m"])), m)
+    ax.set_xticks(range(len(VERTICAL["speed_mps"])), VERTICAL["speed_mps"])
+    ax.set_yticks(range(len(VERTICAL["altitude_m"])), VERTICAL["altitude_m"])
+    ax.set_xlabel("V [m/s]")
+    ax.set_ylabel("y_d [m]")
+    ax.set_title("scenario 1 (vertical)", fontsize=9)
+    for k, h in enumerate(HORIZONTAL["altitude_m"]):
+        ax = axes[k + 1]
+        for m in missions:
+            if m.scenario == "case2" and int(m.mission["altitude_m"]) == h:
+                cell(ax, HORIZONTAL["speed_mps"].index(int(m.mission["speed_mps"])),
+                     HORIZONTAL["distance_m"].index(int(m.mission["distance_m"])), m)
+        ax.set_xticks(range(len(HORIZONTAL["speed_mps"])), HORIZONTAL["speed_mps"])
+        ax.set_yticks(range(len(HORIZONTAL["distance_m"])), HORIZONTAL["distance_m"])
+        ax.set_xlabel("V [m/s]")
+        ax.set_ylabel("x_d [m]")
+        ax.set_title(f"scenario 2, H = {h} m", fontsize=9)
+    for ax in axes:
+        ax.set_xlim(-0.5, ax.get_xticks()[-1] + 0.5)
+        ax.set_ylim(-0.5, ax.get_yticks()[-1] + 0.5)
+        ax.set_aspect("equal")
+    sm = plt.cm.ScalarMappable(norm=norm, cmap=cmap)
+    fig.colorbar(sm, ax=axes, fraction=0.015, label="largest touchdown speed of 3 seeds [m/s]")
+    v = verdicts(missions)
+    fig.suptitle(f"mission grid, batch engine, noise + dispersions, 3 seeds: {v['admitted']} admitted "
+                 f"({len(v['admitted_failures'])} with a failed member), {v['refused']} refused "
+                 f"(hatched; P propellant, V touchdown speed), {len(v['false_refusals'])} false refusals", fontsize=9)
+    fig.savefig(path, dpi=110, bbox_inches="tight")
+    plt.close(fig)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description="fly the issue 10 mission grid")
+    ap.add_argument("--out", required=True)
+    ap.add_argument("--seeds", default="0,1,2")
+    a = ap.parse_args(argv)
+    out = Path(a.out)
+    out.mkdir(parents=True, exist_ok=True)
+    missions = plan_and_fly(full_grid(), [int(s) for s in a.seeds.split(",")], progress=True)
+    import csv
+
+    rs = rows(missions)
+    with open(out / "mission_grid.csv", "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(rs[0].keys()) + [k for k in ("distance_m",) if k not in rs[0]],
+                           extrasaction="ignore")
+        w.writeheader()
+        w.writerows(rs)
+    v = verdicts(missions)
+    (out / "mission_grid.json").write_text(json.dumps(v, indent=2, default=str) + "\n")
+    plot(missions, out / "mission_grid.png")
+    print(json.dumps(v, indent=2, default=str))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
