@@ -274,6 +274,7 @@ class Guidance:
         # acceleration changes no faster than the thrust can (no jerk the actuator cannot follow).
         alpha = 1.0 - math.exp(-t / tau)
         vyd = st.vyd + alpha * (r_new - st.vyd)
+        vyd = where(ops.fabs(r_new - vyd) < 1e-9, r_new, vyd)  # settled: exactly the plan (steady phases)
         down = phase >= DESCENT  # DESCENT, BRAKING, TOUCHDOWN: the x reference slews to the target
         x_mv, v_mv = _move_reference(st.x_ref, st.vx_ref, ms.target[0], ms.position_reference_speed_mps,
                                      ms.position_reference_accel_mps2, t, ops)

@@ -135,3 +135,28 @@ def test_navigation_estimate_without_noise_flies_like_the_truth_fed_gnc(case1):
 def test_case1_with_the_papers_sensor_noise_still_lands():
     _, _, _, s = flight("scenarios/case1.yaml", sensors={"enabled": True}, run={"seed": 3})
     assert s["status"] == "landed" and s["landing_error_m"] < 0.5 and s["touchdown"]["speed_mps"] < 2.0
+
+
+@pytest.mark.parametrize("mission,sensors", [
+    ({"altitude_m": 50.0}, False), ({"altitude_m": 100.0}, False), ({"altitude_m": 200.0}, False),
+    ({"speed_mps": 15.0}, False), ({"speed_mps": 20.0}, False),
+    ({"altitude_m": 800.0, "speed_mps": 20.0}, True),
+])
+def test_the_missions_of_issue_10_that_crashed_now_land(mission, sensors):
+    """Issue 10's table: with ramps and a braking trigger planned without regard to the vehicle's
+    thrust these crashed (5.80, 5.34, 2.02, 7.37, 33.7 m/s) or landed at 1.51 m/s.  The capability
+    guidance flies them within the limits of section 6.1."""
+    _, _, result, s = flight("scenarios/case1.yaml", mission=mission, sensors={"enabled": sensors})
+    assert s["status"] == "landed"
+    assert s["touchdown"]["speed_mps"] <= 1.2 and s["landing_error_m"] <= 0.5 and s["max_accel_mps2"] <= 30.0
+    assert col(result, "y").max() == pytest.approx(mission.get("altitude_m", 400.0), abs=0.02 * mission.get("altitude_m", 400.0) + 1.0)
+
+
+def test_paper_mode_flies_the_law_as_printed():
+    """mission.guidance: paper (raw V_yd steps, braking step at y_f = 13 m): noise-free it lands at
+    the paper's time (Table 13: 88.28 s) -- the law's own timing, with no ramp in it."""
+    _, _, result, s = flight("scenarios/case1_paper.yaml", navigation={"mode": "estimator"})
+    assert s["status"] == "landed"
+    assert s["touchdown"]["time_s"] == pytest.approx(88.28, rel=0.005)
+    vy_ref = col(result, "vy_ref")
+    assert set(np.unique(np.round(vy_ref[col(result, "t") > 0.1], 9))) <= {10.0, -10.0, -1.0}  # raw steps only

@@ -2,7 +2,7 @@
 
 Flies scenario case 1 in paper mode (``mission.guidance: paper``: raw V_yd steps, braking step at
 y_f = 13 m) with the sensor noise on, for a few seeds, changing one candidate cause at a time, and
-prints what each variant gives.  The batch engine flies the seeds of a variant together.
+prints what each variant gives.  Each seed is one in-process flight.
 
 Variant G changes the model itself, for this experiment only (monkeypatched here, not a scenario
 option): the first-order throttle lag (25) acts on the *unclipped* command u_T of (18) and only the
@@ -77,17 +77,19 @@ def unclipped_throttle_lag() -> None:
 
 
 def fly(overrides: dict, seeds: list[int], disperse: bool) -> list[tuple]:
-    from ltv.batch import build_members, fly_batch
+    """One in-process flight per seed (a batch of a few members costs more than scalar flights)."""
+    from ltv.build import build
+    from ltv.runner import fly as fly_one
     from ltv.scenario import load
     from ltv.summary import summarise
 
     cfg = load(ROOT / "scenarios" / "case1.yaml", _merge(PAPER, overrides))
-    systems, rngs = build_members(cfg, seeds, disperse=disperse)
     rows = []
-    for sy, r, s in zip(systems, fly_batch(systems, rngs, trajectory_every=10 ** 9), seeds):
-        sm = summarise(cfg, sy, r.flight_result(), "batch", s)
+    for s in seeds:
+        system, rngs = build(cfg, s, disperse=disperse)
+        sm = summarise(cfg, system, fly_one(system, rngs, record_every=1000), "inprocess", s)
         td = sm["touchdown"] or {}
-        rows.append((sm["status"] if not r.error else "error", td.get("time_s"), td.get("speed_mps"), sm["sim_time_s"]))
+        rows.append((sm["status"], td.get("time_s"), td.get("speed_mps"), sm["sim_time_s"]))
     return rows
 
 
