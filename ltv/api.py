@@ -359,6 +359,9 @@ def fly(scenario: str | Path | Mapping[str, Any], gnc_cmd: str | None = None, se
     seed = _check_seed(cfg["run"]["seed"] if seed is None else seed)
     if engine != "ros" and (opts["gnc"] != "builtin" or gnc_cmd or mode != "lockstep"):
         raise ScenarioError("--gnc, --gnc-cmd and --mode need --engine ros")
+    if engine == "ros" and cfg["actuators"]["throttle_lag"] == "unclipped":
+        raise ScenarioError("actuators.throttle_lag: 'unclipped' (paper reproduction) sends throttle commands outside "
+                            "the contract's [0, 1]; allowed with --engine inprocess (and ltv mc's batch engine) only")
     from .summary import default_run_dir, write_atomic
 
     run_dir = Path(out) if out else default_run_dir(cfg["name"])

@@ -79,7 +79,8 @@ def actuator_params(cfg: dict) -> ActuatorParams:
     return ActuatorParams(
         tau_throttle_s=a["tau_throttle_s"], tau_gimbal_n_s=a["tau_gimbal_n_s"], tau_gimbal_m_s=a["tau_gimbal_m_s"],
         tau_roll_s=a["tau_roll_s"], gimbal_max_rad=math.radians(a["gimbal_max_deg"]),
-        gimbal_rate_max_radps=math.radians(a["gimbal_rate_max_degps"]))
+        gimbal_rate_max_radps=math.radians(a["gimbal_rate_max_degps"]),
+        throttle_lag_unclipped=a["throttle_lag"] == "unclipped")
 
 
 def nominal_model(cfg: dict) -> PlantModel:

@@ -25,22 +25,20 @@ Procedure (the paper does not give one; this is ours):
   more propellant).
 * The limiting constraint of a sweep point is the one violated by the lowest
   infeasible candidate (several may be violated at once: all are listed).
-* Braking altitude y_f (not given by the paper; the point where the final 1 m/s descent
-  begins).  The guidance starts the braking ramp (V -> V_y4 at the scenario's
-  ``vertical_reference_accel_mps2``) (V^2 - V_y4^2) / (2 a_v) above y_f, so with shaped
-  references the braking height already grows with V^2 and the scenario's y_f can be
-  kept for every V: that is the default (``--braking fixed``, y_f = the scenario's
-  ``mission.braking_altitude_m``, 5 m in case1.yaml with a_v = 5 m/s^2, 13 m in case2.yaml
-  with 1 m/s^2).  Whether the vehicle can follow the ramp depends on its mass at the end:
-  T0/m - g is 2.2 m/s^2 full and 30 m/s^2 dry, so after a short (heavy) flight it may not,
-  after a long one -- the maximum altitude or distance -- it can.  With the paper's raw
-  steps (a_v = 0) a fixed y_f tuned for 10 m/s is too short for higher speeds; the other
-  rules raise it: ``scaled`` max(y_f0, 13 m (V / 10 m/s)^2) (the original case 1 braking,
-  13 m for 10 m/s, at the same mean deceleration of about 3.8 m/s^2) and ``decel:A``
+* Braking altitude y_f (not given by the paper; the point where the final V_y4 descent
+  begins).  The capability guidance (``mission.guidance: capability``, ltv_gnc/guidance.py)
+  plans the braking itself: from the descent speed, the thrust available at the GNC's mass
+  estimate and the throttle lag, so that V_y4 is reached at y_f; the scenario's y_f can
+  therefore be kept for every V: that is the default (``--braking fixed``, y_f = the
+  scenario's ``mission.braking_altitude_m``, 2 m in case1.yaml, 13 m in case2.yaml).  In paper
+  mode (``mission.guidance: paper``, the law as printed with raw V_yd steps) the braking is a
+  step at y_f, and a fixed y_f tuned for 10 m/s is too short for higher speeds; the other rules
+  raise it: ``scaled`` max(y_f0, 13 m (V / 10 m/s)^2) (the original case 1 braking, 13 m for
+  10 m/s, at the same mean deceleration of about 3.8 m/s^2) and ``decel:A``
   max(y_f0, (V^2 - 1) / (2 A)).  ``--braking best`` flies every point with ``BEST_RULES``
   and keeps the rule that reaches furthest (the envelope is a property of the vehicle;
   the braking altitude a free mission parameter).  A higher y_f always costs propellant
-  (a longer 1 m/s descent), so with shaped references ``fixed`` is the best rule.
+  (a longer V_y4 descent), so with the capability guidance ``fixed`` is the best rule.
 * The acceleration limit is checked on the flight's largest kinematic acceleration
   |dV/dt| (``max_accel_mps2`` of the run summary, :mod:`ltv.runner`), not on the
   specific force an accelerometer would read (|dV/dt - g|); the paper does not say

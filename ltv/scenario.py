@@ -118,6 +118,10 @@ SCHEMA: dict[str, dict[str, Field]] = {
         "tau_gimbal_m_s": F(0.1, 0.001, 10.0, "s"),
         "tau_roll_s": F(0.1, 0.001, 10.0, "s"),
         "gimbal_max_deg": F(10.0, 0.1, 45.0, "deg"),
+        "throttle_lag": S("clipped", ("clipped", "unclipped"),
+                          "clipped: the throttle command is limited to [0, 1] before the lag (a real actuator); "
+                          "unclipped: the lag acts on the raw u_T and only its output is limited (paper "
+                          "reproduction, in-process and batch engines only: the contract bounds throttle_cmd)"),
         "gimbal_rate_max_degps": F(120.0, 1.0, 1000.0, "deg/s", "slew limit; 60 deg/s loses the attitude loops "
                                    "to sensor noise (ltv_plant/vehicle.py)"),
     },

@@ -374,6 +374,7 @@ class Guidance:
         u_t = trim.throttle - u_u - u_x * a[0][0] - u_y * a[0][1] - u_z * a[0][2]
 
         throttle_cmd = ops.clip(u_t, act.throttle_min, act.throttle_max)
+        throttle_out = u_t if act.throttle_lag_unclipped else throttle_cmd  # paper actuator: the raw u_T
         gmax = act.gimbal_max_rad
         gimbal_n_cmd = ops.clip(u_n, -gmax, gmax)
         gimbal_m_cmd = ops.clip(u_m, -gmax, gmax)
@@ -381,6 +382,6 @@ class Guidance:
         m_dry = veh.mass_dry_kg
         mass_est = ops.maximum(m_dry, st.mass_estimate - veh.mass_flow_max_kgps * throttle_cmd * self.period_s)
         st = st._replace(trim=trim, mass_estimate=mass_est, last_throttle=throttle_cmd)
-        out = GuidanceOutput(throttle_cmd, gimbal_n_cmd, gimbal_m_cmd, u_l, phase, st.vxd, st.vyd,
+        out = GuidanceOutput(throttle_out, gimbal_n_cmd, gimbal_m_cmd, u_l, phase, st.vxd, st.vyd,
                              trim.pitch_rad, trim.throttle, trim.gimbal_n_rad)
         return st, out

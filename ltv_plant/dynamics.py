@@ -92,6 +92,8 @@ def loads(s, u: Controls, model: PlantModel, ops):
 
     # Thrust and TVC, eqs. (26)-(28); no thrust once the propellant is gone.
     burning = ops.where(mass > m_dry, 1.0, 0.0)
+    if model.actuators.throttle_lag_unclipped:  # paper reproduction: the lag state may leave [0, 1]
+        d_t = ops.clip(d_t, model.actuators.throttle_min, model.actuators.throttle_max)
     thrust = burning * d_t * veh.thrust_max_n
     cm, sm = ops.cos(d_m), ops.sin(d_m)
     cn, sn = ops.cos(d_n), ops.sin(d_n)
@@ -138,7 +140,7 @@ def derivatives(s, u: Controls, model: PlantModel, ops, free=1.0):
     dmass = -thrust / (veh.isp_s * G0)
     # Actuators, eq. (25): first-order lags; throttle command clamped to its range,
     # gimbal commands clamped to +-gimbal_max and slewed at most gimbal_rate_max.
-    u_t = ops.clip(u.throttle_cmd, act.throttle_min, act.throttle_max)
+    u_t = u.throttle_cmd if act.throttle_lag_unclipped else ops.clip(u.throttle_cmd, act.throttle_min, act.throttle_max)
     u_n = ops.clip(u.gimbal_n_cmd, -act.gimbal_max_rad, act.gimbal_max_rad)
     u_m = ops.clip(u.gimbal_m_cmd, -act.gimbal_max_rad, act.gimbal_max_rad)
     rate = act.gimbal_rate_max_radps

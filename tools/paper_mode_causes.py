@@ -72,7 +72,7 @@ def unclipped_throttle_lag() -> None:
 
     patch(dynamics, [("u_t = ops.clip(u.throttle_cmd, act.throttle_min, act.throttle_max)", "u_t = u.throttle_cmd"),
                      ("thrust = burning * d_t * veh.thrust_max_n",
-                      "thrust = burning * ops.clip(d_t, act.throttle_min, act.throttle_max) * veh.thrust_max_n")])
+                      "thrust = burning * ops.clip(d_t, model.actuators.throttle_min, model.actuators.throttle_max) * veh.thrust_max_n")])
     patch(guidance, [("throttle_cmd = ops.clip(u_t, act.throttle_min, act.throttle_max)", "throttle_cmd = u_t")])
 
 

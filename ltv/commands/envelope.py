@@ -44,8 +44,8 @@ def add_parser(sub) -> None:
     p.add_argument("--candidates", type=int, default=8, help="flights per point and round (default 8)")
     p.add_argument("--rounds", type=int, default=3, help="rounds of the k-section search (default 3)")
     p.add_argument("--braking", default="fixed", metavar="RULE",
-                   help="braking altitude y_f: fixed = the scenario's (default; the shaped braking ramp already "
-                        "starts (V^2-1)/(2 a_v) above it); scaled = max(y_f0, 13 (V/10)^2) m; "
+                   help="braking altitude y_f: fixed = the scenario's (default; the capability guidance plans "
+                        "the braking to reach V_y4 there from any speed); scaled = max(y_f0, 13 (V/10)^2) m; "
                         "decel:A = max(y_f0, (V^2 - 1)/(2 A)) m; best = every point with fixed, decel:20 and "
                         "scaled, the best kept")
     p.add_argument("--workers", type=int, default=1, help="Dask worker processes (default 1: in this process)")

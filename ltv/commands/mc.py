@@ -23,6 +23,9 @@ def cmd_mc(args) -> int:
     from ltv.planning import check
 
     check(cfg, force=args.force)  # a mission beyond the nominal vehicle: exit 2, nothing flown or written
+    if cfg["actuators"]["throttle_lag"] == "unclipped" and (args.engine == "ros" or args.only is not None):
+        raise ScenarioError("actuators.throttle_lag: 'unclipped' (paper reproduction) sends throttle commands outside "
+                            "the contract's [0, 1]; use the batch or inprocess engine")
     mc.check_arguments(args.runs, args.seed, args.workers, args.batch_size, args.only, args.engine)
     if args.scheduler and args.engine == "ros":
         raise ScenarioError("--scheduler: the ros engine flies its graphs on this machine; use --engine batch")
