@@ -123,6 +123,8 @@ def plan_mission(guidance: Guidance, initial_position=(0.0, 0.1, 0.0), initial_v
 
     ``step_s``: the planner's GNC period and integration step (the guidance's references are
     generated at this period; 0.05 s keeps the predictions within 0.5 % of the 0.02 s ones)."""
+    if guidance.mission.guidance == "paper":  # raw steps saturate the loop: plan at the GNC's own period
+        step_s = min(step_s, guidance.period_s)
     guidance = replace(guidance, period_s=step_s)
     model, ms, g_ = guidance.model, guidance.mission, guidance.gains
     veh, act = model.vehicle, model.actuators
@@ -174,7 +176,8 @@ def plan_mission(guidance: Guidance, initial_position=(0.0, 0.1, 0.0), initial_v
         # Throttle law (18)-(21) for the vertical attitude.
         ev = vy - st.vyd
         u_y = k10 * (y - st.y_ref) + k9 * vy - k9 * st.vyd if horizontal else k9 * ev
-        u_t = min(max(u0 - k7 * ev - u_y, act.throttle_min), act.throttle_max)
+        u_raw = u0 - k7 * ev - u_y
+        u_t = min(max(u_raw, act.throttle_min), act.throttle_max)
         if mass <= m_dry:
             u_t = 0.0
             if fuel_out is None:
@@ -188,7 +191,8 @@ def plan_mission(guidance: Guidance, initial_position=(0.0, 0.1, 0.0), initial_v
         vx_new = vx + lag_x * (vx_target - vx)
         ax = (vx_new - vx) / dt
         # Vertical channel: thrust (after the lag) minus the share tilted for a_x, weight, drag.
-        thrust = t0 * delta
+        d_out = min(max(delta, act.throttle_min), act.throttle_max)  # the unclipped-lag actuator's output
+        thrust = t0 * d_out
         dx, dy = _drag_accel(model, y, vx, vy, mass)
         tx = mass * (ax - dx)
         ty = math.sqrt(max(thrust * thrust - tx * tx, 0.0))
@@ -199,8 +203,8 @@ def plan_mission(guidance: Guidance, initial_position=(0.0, 0.1, 0.0), initial_v
         vx = vx_new
         y += vy * dt + 0.5 * ay * dt * dt
         vy += ay * dt
-        mass = max(m_dry, mass - mdot_max * delta * dt)
-        delta += lag * (u_t - delta)
+        mass = max(m_dry, mass - mdot_max * d_out * dt)
+        delta += lag * ((u_raw if act.throttle_lag_unclipped and mass > m_dry else u_t) - delta)
         t += dt
         if not armed and y > arm_altitude_m:
             armed = True
