@@ -1,5 +1,5 @@
 """Issue 10 acceptance: the reference GNC flies every mission the planner admits, and the planner
-refuses none the vehicle could fly (ltv/mission_grid.py).
+refuses none the vehicle could fly (src/5_tools/ltv_tools/mission_grid.py).
 
 Batch engine, section 6.3 sensor noise and parameter dispersions on, 3 seeds per mission.  The full
 grid of the issue (72 vertical and 80 horizontal missions, 456 flights) is marked slow; the CI
@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import pytest
 
-from ltv import mission_grid as mg
+from ltv_tools import mission_grid as mg
 
 CI_GRID = [
     ("case1", {"altitude_m": 10.0, "speed_mps": 30.0}),

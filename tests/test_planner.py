@@ -1,4 +1,4 @@
-"""The mission planner (ltv_gnc/planner.py) and its use by the CLI (issue 10).
+"""The mission planner (src/1_models/ltv_gnc/planner.py) and its use by the CLI (issue 10).
 
 Independent truths: the rocket equation for a hovering vehicle (the propellant a powered flight
 of known duration needs), the flown flights of the full 6DOF model (the planner is a reduced
@@ -12,12 +12,12 @@ from pathlib import Path
 
 import pytest
 
-from ltv.build import build
+from ltv_assembly.build import build
 from ltv.cli import main
-from ltv.planning import MissionRefused, check, plan
-from ltv.runner import fly
-from ltv.scenario import load
-from ltv.summary import summarise
+from ltv_assembly.planning import MissionRefused, check, plan
+from ltv_assembly.scenario import load
+from ltv_engines.inprocess import fly
+from ltv_engines.summary import summarise
 from ltv_plant.constants import G0
 
 ROOT = Path(__file__).resolve().parents[1]

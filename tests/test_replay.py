@@ -17,6 +17,8 @@ from pathlib import Path
 
 import pytest
 
+from ltv_msgs_py import contract
+
 ROOT = Path(__file__).resolve().parents[1]
 LTV = [sys.executable, "-m", "ltv.cli"]
 
@@ -56,12 +58,12 @@ def per_topic(msgs):
 
 
 def test_ros_replay_republishes_every_message_once_in_order_unchanged(run, tmp_path):
-    from ltv.ros.orchestrator import DomainLease, ros_environment
+    from ltv_engines.orchestrator import DomainLease, ros_environment
 
     lease = DomainLease()
     try:
         env = ros_environment(lease.domain)
-        rec = subprocess.Popen([sys.executable, "-m", "ltv.ros.recorder", "--ros-args",
+        rec = subprocess.Popen([sys.executable, "-m", "ltv_nodes.recorder", "--ros-args",
                                 "-p", f"scenario:={run / 'scenario.yaml'}", "-p", f"run_dir:={tmp_path}",
                                 "-p", f"output:={tmp_path / 'replayed.mcap'}"],
                                env=env, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT,
@@ -76,7 +78,10 @@ def test_ros_replay_republishes_every_message_once_in_order_unchanged(run, tmp_p
         lease.release()
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert f"ROS_DOMAIN_ID={lease.domain}" in proc.stdout
-    original, replayed = messages(run / "run.mcap"), messages(tmp_path / "replayed.mcap")
+    # the recorded handshake (readiness, end of run) is not replayed: the data topics are
+    data_topics = {t.name for t in contract.DATA_TOPICS}
+    original = [m for m in messages(run / "run.mcap") if m[0] in data_topics]
+    replayed = [m for m in messages(tmp_path / "replayed.mcap") if m[0] in data_topics]
     assert len(replayed) == len(original) == 9 * 501
     a, b = per_topic(original), per_topic(replayed)
     assert set(a) == set(b)
@@ -135,7 +140,7 @@ def test_gnc_check_finds_a_changed_gain(run, tmp_path):
 
 def test_gnc_check_of_an_external_command(run):
     """The built-in node started as an external GNC (the way flight software is plugged in)."""
-    cmd = (f"{sys.executable} -m ltv_gnc.ros_node --ros-args -p scenario:=$LTV_SCENARIO -p run_dir:=$LTV_RUN_DIR "
+    cmd = (f"{sys.executable} -m ltv_nodes.gnc --ros-args -p scenario:=$LTV_SCENARIO -p run_dir:=$LTV_RUN_DIR "
            "-p use_sim_time:=false")
     proc = ltv("replay", run / "run.mcap", "--gnc-check", "--gnc-cmd", cmd, timeout=180)
     assert proc.returncode == 0, proc.stdout + proc.stderr
@@ -148,18 +153,21 @@ def _damaged_copy(run: Path, dest: Path, keep: float | None = None, flip_at: flo
     """A copy of the run folder whose recording is cut at ``keep`` or has 64 bytes inverted at ``flip_at``
     (fractions of its size).  The recording is first rewritten in small chunks (16 kB), so that a
     damaged chunk is one among many whatever the wall time of the flight was."""
-    from ltv.mcap_log import McapRecorder, read_messages
+    from ltv_nodes.mcap_log import McapRecorder, read_messages
 
     dest.mkdir(parents=True, exist_ok=True)
     for name in ("scenario.yaml", "summary.json"):
         (dest / name).write_bytes((run / name).read_bytes())
     src = read_messages(run / "run.mcap", decode=False)
-    types = {ch.topic: src.schemas[ch.schema_id].name for ch in src.channels.values()}
+    # the data topics only: the handshake's messages run on wall time and would move the damage around
+    data_topics = {t.name for t in contract.DATA_TOPICS}
+    types = {ch.topic: src.schemas[ch.schema_id].name for ch in src.channels.values() if ch.topic in data_topics}
     with McapRecorder(dest / "run.mcap", chunk_size=16 * 1024) as w:
         for topic in sorted(types):
             w.add_channel(topic, types[topic])
         for topic, log_time, data in src:
-            w.write(topic, data, log_time, log_time)
+            if topic in data_topics:
+                w.write(topic, data, log_time, log_time)
     data = bytearray((dest / "run.mcap").read_bytes())
     if keep is not None:
         data = data[:int(len(data) * keep)]
@@ -171,8 +179,8 @@ def _damaged_copy(run: Path, dest: Path, keep: float | None = None, flip_at: flo
 
 
 def test_truncated_recording_gives_a_clear_error_and_replays_what_is_readable(run, tmp_path):
-    from ltv import viz
-    from ltv.mcap_log import read_messages
+    from ltv_tools import viz
+    from ltv_nodes.mcap_log import read_messages
 
     mcap = _damaged_copy(run, tmp_path / "trunc", keep=0.6)
     readable = read_messages(mcap, tolerant=True, decode=False)
@@ -190,16 +198,17 @@ def test_truncated_recording_gives_a_clear_error_and_replays_what_is_readable(ru
 
 
 def test_corrupt_chunk_is_skipped_and_named(run, tmp_path):
-    from ltv.replay import open_recording, replay_ros
+    from ltv_tools.replay import open_recording, replay_ros
 
     mcap = _damaged_copy(run, tmp_path / "corrupt", flip_at=0.3)
     proc = ltv("replay", mcap, "--rerun", tmp_path / "corrupt.rrd")
     assert proc.returncode == 1
     assert "damaged" in proc.stderr and ("corrupt" in proc.stderr or "CRC" in proc.stderr), proc.stderr
     rec = open_recording(mcap)
-    assert not rec.complete and 0 < len(rec.messages) < 9 * 501
-    res = replay_ros(rec, rate=0)  # republishes what is readable (on a leased domain)
-    assert sum(res.published.values()) == len(rec.messages)
+    data = [m for m in rec.messages if m[0] in {t.name for t in contract.DATA_TOPICS}]
+    assert not rec.complete and 0 < len(data) < 9 * 501
+    res = replay_ros(rec, rate=0)  # republishes what is readable (on a leased domain), not the handshake
+    assert sum(res.published.values()) == len(data)
 
 
 def test_not_an_mcap_file_is_bad_input(tmp_path):

@@ -22,7 +22,6 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
 
 PAPER = {"mission": {"guidance": "paper", "braking_altitude_m": 13.0}, "sensors": {"enabled": True}}
 VARIANTS = {
@@ -78,10 +77,10 @@ def unclipped_throttle_lag() -> None:
 
 def fly(overrides: dict, seeds: list[int], disperse: bool) -> list[tuple]:
     """One in-process flight per seed (a batch of a few members costs more than scalar flights)."""
-    from ltv.build import build
-    from ltv.runner import fly as fly_one
-    from ltv.scenario import load
-    from ltv.summary import summarise
+    from ltv_assembly.build import build
+    from ltv_assembly.scenario import load
+    from ltv_engines.inprocess import fly as fly_one
+    from ltv_engines.summary import summarise
 
     cfg = load(ROOT / "scenarios" / "case1.yaml", _merge(PAPER, overrides))
     rows = []
