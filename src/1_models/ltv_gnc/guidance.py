@@ -2,16 +2,25 @@
 
 Phases (section 5.2): ASCENT at V_yd = +V; HORIZONTAL at altitude y_d with
 V_xd = V (scenario 2 only), ending with a stop over x_d; DESCENT at V_yd = -V;
-BRAKING below y_f at V_yd = -V_brake; TOUCHDOWN once on the ground.
+BRAKING to V_y4; TOUCHDOWN once on the ground.
 
-Reference shaping (MODEL_NOTES, 'Guidance and control'): applied raw at a phase
-change the law commands very large deflections.  Each velocity reference is
-therefore slewed toward its phase target at most ``*_reference_accel_mps2``
-(0 means a raw step, as the paper flies scenario 1), and each phase change is
-started early enough for that ramp to end at the switching point (levelling
-off at y_d, stopping over x_d).  The law has no integrators, so saturation of
-the actuators needs no anti-windup; the commands are clamped to the actuator
-ranges before they are sent.
+Two modes (``Mission.guidance``); the law (17)-(21) and the gains are the same in both:
+
+* ``capability`` (default, issue 10): the references and the phase switching are planned from
+  what the vehicle can do at the GNC's own mass estimate (:func:`ramp_limits`): V_yd ramps at
+  most 70 % of the excess thrust acceleration up and 0.5 g down (thrust kept at half the weight
+  for attitude authority), the planned V_yd filtered with the throttle lag tau_T so the
+  reference's acceleration never changes faster than the thrust can, the apex / level-off
+  started V^2 / (2 a) + V tau_T early, and the braking from the altitude
+  (:func:`braking_profile`) so that V_y4 is reached at y_f (``braking_altitude_m``: where the
+  final V_y4 descent begins).  ``vertical_reference_accel_mps2`` /
+  ``horizontal_reference_accel_mps2`` are upper bounds of the ramps.
+* ``paper``: the law as printed -- raw V_yd steps (+V, -V at y_d, -V_y4 at y_f), the
+  horizontal V_xd still ramped (the raw horizontal step does not settle with a +-10 deg gimbal).
+
+The law has no integrators, so saturation of the actuators needs no anti-windup; the
+commands are clamped to the actuator ranges before they are sent (except the throttle with
+``ActuatorParams.throttle_lag_unclipped``, the paper-reproduction actuator).
 """
 from __future__ import annotations
 
