@@ -65,6 +65,11 @@ class System:
     faults: FaultSchedule = FaultSchedule()
 
     @property
+    def truth_fed(self) -> bool:
+        """The GNC also reads the true state: ``navigation.mode`` truth, or paper (true velocity and rates)."""
+        return self.navigation_mode in ("truth", "paper")
+
+    @property
     def blocks(self):
         return (self.wind, self.sensors, self.gnc, self.rcs, self.plant)
 
@@ -79,7 +84,8 @@ def actuator_params(cfg: dict) -> ActuatorParams:
     return ActuatorParams(
         tau_throttle_s=a["tau_throttle_s"], tau_gimbal_n_s=a["tau_gimbal_n_s"], tau_gimbal_m_s=a["tau_gimbal_m_s"],
         tau_roll_s=a["tau_roll_s"], gimbal_max_rad=math.radians(a["gimbal_max_deg"]),
-        gimbal_rate_max_radps=math.radians(a["gimbal_rate_max_degps"]))
+        gimbal_rate_max_radps=math.radians(a["gimbal_rate_max_degps"]),
+        throttle_lag_unclipped=a["throttle_lag"] == "unclipped")
 
 
 def nominal_model(cfg: dict) -> PlantModel:
@@ -127,7 +133,8 @@ def build(cfg: dict, seed: int | None = None, disperse: bool = False) -> tuple[S
     nav = Navigator(gnc_period, cfg["navigation"]["accel_sigma_mps2"], pos_sigma, tuple(ic["velocity_mps"]),
                     nominal.gravity_mps2)
     ms = mission(cfg)
-    gnc = Gnc(nav, Guidance(nominal, ms, Gains(**cfg["gains"]), gnc_period), gnc_period)
+    gnc = Gnc(nav, Guidance(nominal, ms, Gains(**cfg["gains"]), gnc_period), gnc_period,
+              navigation_mode=cfg["navigation"]["mode"])
     rc = cfg["rcs"]
     rcs = PwpfModulator(PwpfParams(gain=rc["gain"], tau_s=rc["tau_s"], u_on=rc["u_on"], u_off=rc["u_off"]),
                         1.0 / r["rcs_hz"])

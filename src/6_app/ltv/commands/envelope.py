@@ -18,6 +18,9 @@ def cmd_envelope(args) -> int:
     from ltv_engines.summary import default_run_dir
 
     cfg = load(args.scenario, parse_set(args.set))
+    from ltv_assembly.planning import vehicle_check
+
+    vehicle_check(cfg, force=args.force)  # a vehicle that cannot lift off has no envelope: exit 2
     kind = "altitude" if cfg["mission"]["kind"] == "vertical" else "distance"
     speeds = env.parse_list(args.speeds, "speeds")
     altitudes = env.parse_list(args.altitudes, "altitudes") if kind == "distance" else None
@@ -52,8 +55,8 @@ def add_parser(sub) -> None:
     p.add_argument("--candidates", type=int, default=8, help="flights per point and round (default 8)")
     p.add_argument("--rounds", type=int, default=3, help="rounds of the k-section search (default 3)")
     p.add_argument("--braking", default="fixed", metavar="RULE",
-                   help="braking altitude y_f: fixed = the scenario's (default; the shaped braking ramp already "
-                        "starts (V^2-1)/(2 a_v) above it); scaled = max(y_f0, 13 (V/10)^2) m; "
+                   help="braking altitude y_f: fixed = the scenario's (default; the capability guidance plans "
+                        "the braking to reach V_y4 there from any speed); scaled = max(y_f0, 13 (V/10)^2) m; "
                         "decel:A = max(y_f0, (V^2 - 1)/(2 A)) m; best = every point with fixed, decel:20 and "
                         "scaled, the best kept")
     p.add_argument("--workers", type=int, default=1, help="Dask worker processes (default 1: in this process)")
@@ -61,4 +64,5 @@ def add_parser(sub) -> None:
     p.add_argument("--out", help="output folder (default runs/<scenario>-envelope-<timestamp>/)")
     p.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE", help=SET_HELP)
     p.add_argument("--quiet", action="store_true", help="no progress line")
+    p.add_argument("--force", action="store_true", help="sweep even a vehicle the planner says cannot lift off")
     p.set_defaults(func=cmd_envelope)
