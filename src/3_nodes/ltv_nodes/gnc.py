@@ -27,7 +27,7 @@ class GncNode(LtvNode):
         self.timing = TimingStats(self.gnc.period_s) if self.mode != LOCKSTEP else None
         self.state = self.gnc.initial_state()
         self.n_gnc = self.ticks("gnc_hz")
-        self.truth_fed = self.system.navigation_mode == "truth"
+        self.truth_fed = self.system.truth_fed
         self.next_k = 0  # lockstep: the next GNC tick
         self.pub = {k: self.publisher(k) for k in ("command", "status")}
         self.inbox: dict[str, dict[int, tuple]] = {"imu": {}, "pose": {}, "truth": {}, "faults": {}}

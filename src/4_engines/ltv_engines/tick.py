@@ -108,7 +108,7 @@ def step_blocks(system, schedule: Schedule, held: Held, k: int, t: float, out, c
             t, held.sensor_state, SensorTruth(x[0:3], x[6:10], x[10:13], out.specific_force_body), rng_sensors,
             rng_faults, faults=act)
     if k % schedule.gnc == 0:
-        truth = truth_estimate(x) if system.navigation_mode == "truth" else None
+        truth = truth_estimate(x) if system.truth_fed else None
         held.gnc_state, gnc_out = system.gnc.step(t, held.gnc_state, held.readings, truth=truth)
         held.command, held.estimate = gnc_out.command, gnc_out.estimate
         if faults:

@@ -49,6 +49,11 @@ def cmd_run(args) -> int:
         for message in bad:
             print(f"error: {message}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    from ltv_assembly.planning import check
+
+    plan = check(load(args.scenario, parse_set(args.set)), force=args.force)  # exit 2 before anything flies
+    if not args.quiet:
+        print(f"plan: {'feasible' if plan.feasible else 'REFUSED (--force)'}: {plan.reason}", file=sys.stderr)
     from ltv_tools.rerun_bridge import rerun_live
 
     with rerun_live(args) as live:  # --rerun / --serve: a Rerun bridge node joins the graph
@@ -131,6 +136,8 @@ def add_parser(sub) -> None:
     r.add_argument("--quiet", action="store_true", help="no progress line")
     r.add_argument("--no-recording", action="store_true",
                    help="inprocess engine: skip run.mcap (rebuilt from the history, it costs about twice the flight)")
+    r.add_argument("--force", action="store_true",
+                   help="fly a mission the planner refuses (ltv plan): by default it exits 2 before flying")
     r.add_argument("--rerun", nargs="?", const="", metavar="OUT.rrd",
                    help="ros engine: record a Rerun visualisation live (default RUN_DIR/run.rrd)")
     r.add_argument("--serve", action="store_true",
