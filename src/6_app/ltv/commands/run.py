@@ -52,7 +52,7 @@ def cmd_run(args) -> int:
     from ltv_assembly.planning import check
 
     plan = check(load(args.scenario, parse_set(args.set)), force=args.force)  # exit 2 before anything flies
-    if not args.quiet:
+    if plan is not None and not args.quiet:  # capability missions are planned (ltv_assembly.planning)
         print(f"plan: {'feasible' if plan.feasible else 'REFUSED (--force)'}: {plan.reason}", file=sys.stderr)
     from ltv_tools.rerun_bridge import rerun_live
 
