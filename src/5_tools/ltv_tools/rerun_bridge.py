@@ -33,6 +33,8 @@ from pathlib import Path
 from ltv_msgs_py import contract
 
 QUEUE_DEPTH = 10000
+ALWAYS_PUBLISHED = {"clock", "truth", "truth_pose", "imu", "pose", "wind", "command", "thrusters"}
+"""Topics every run has a writer on (the GNC status, the faults and the end-of-run topics may have none)."""
 
 
 def _node_class():
@@ -113,10 +115,10 @@ def _node_class():
 
         def matched(self) -> bool:
             """Every subscription matched to every writer the graph shows on its topic, and at least
-            one writer on each topic that a run always has (the GNC status is optional)."""
+            one writer on each topic that a run always has (:data:`ALWAYS_PUBLISHED`)."""
             for topic, sub in self.subs.items():
                 have = sub.get_publisher_count()
-                if have < self.count_publishers(topic.name) or (topic.key != "status" and have < 1):
+                if have < self.count_publishers(topic.name) or (topic.key in ALWAYS_PUBLISHED and have < 1):
                     return False
             return True
 
