@@ -154,7 +154,8 @@ def test_malformed_commands_are_rejected_counted_and_never_applied(tmp_path):
     proc = ltv("run", "scenarios/case1.yaml", "--out", tmp_path / "r", "--gnc-cmd", gnc,
                "--set", "run.timeout_s=2", "--quiet")
     s = summary(tmp_path / "r")
-    assert s["status"] == "timeout", proc.stderr  # flew the 2 s without a failsafe
+    logs = "\n".join(f"== {p.name}\n{p.read_text()[-2000:]}" for p in sorted((tmp_path / "r" / "logs").glob("*.log")))
+    assert s["status"] == "timeout", logs  # flew the 2 s without a failsafe
     ticks = round(s["sim_time_s"] / 0.02) + 1
     bad = ticks // 10
     assert s["rejected_messages"]["plant"].get("command") == bad

@@ -49,7 +49,10 @@ the LTV SIL graph.  It is generated from `src/2_contract/ltv_msgs_py/contract.py
    (`get_publisher_count() >= 1`), publish a std_msgs/String with
    `data: "gnc"` on `{ready}` every {ready_period:g} s until the first
    sensor message arrives.  The plant starts the flight only when every node
-   has announced itself, so no first message is lost to late discovery.  (A
+   has announced itself, and the sensors node holds its first message until
+   its IMU or pose writer is matched with your reader too (DDS discovery is
+   not symmetric; at most 3 s), so no first message is lost to late
+   discovery.  (A
    GNC that does not announce itself is accepted {grace:g} s after its command
    publisher and sensor subscriptions appear in the ROS graph; the first
    messages may then be lost.)  The announcements are recorded in `run.mcap`,

@@ -53,9 +53,6 @@ class PlantNode(LtvNode):
         self.declare_parameter("stall_timeout_s", 60.0)
         self.declare_parameter("startup_timeout_s", 120.0)
         self.declare_parameter("monitor_period_s", 0.05)
-        # observers that take part in the readiness handshake (comma-separated roles, e.g. the live
-        # Rerun bridge): the flight starts only when they have announced themselves too
-        self.declare_parameter("observers", "")
         self.gnc_timeout_s = float(self.get_parameter("gnc_timeout_s").value)
         self.stall_timeout_s = float(self.get_parameter("stall_timeout_s").value)
         self.startup_timeout_s = float(self.get_parameter("startup_timeout_s").value)
@@ -233,7 +230,7 @@ class PlantNode(LtvNode):
                                    "see docs/interface.md)") from None
             raise
         need = {"recorder", "sensors", "rcs"} | ({"gnc"} if self.gnc_kind == "builtin" else set())
-        need |= {r for r in str(self.get_parameter("observers").value).split(",") if r}
+        need |= set(self.observers)
         deadline = time.monotonic() + self.startup_timeout_s
         external_seen = None
         report = time.monotonic() + 5.0

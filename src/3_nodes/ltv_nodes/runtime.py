@@ -80,6 +80,11 @@ class LtvNode(Node):
         # --allow-foreign: publishers that were not in the graph at the readiness handshake do not stop
         # the run; their messages go through the same exact acceptance and are counted as foreign
         self.declare_parameter("allow_foreign", False)
+        # observers that take part in the readiness handshake (comma-separated roles, e.g. the live
+        # Rerun bridge): the plant starts the flight only when they have announced themselves too;
+        # they read every data topic, so each node counts them among its matched readers
+        self.declare_parameter("observers", "")
+        self.observers = [r for r in str(self.get_parameter("observers").value).split(",") if r]
         scenario = self.get_parameter("scenario").value
         if not scenario:
             raise SystemExit(f"{self.get_name()}: parameter 'scenario' is required")

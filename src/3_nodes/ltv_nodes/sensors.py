@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 import sys
+import time
 
 from ltv_nodes.runtime import LOCKSTEP, LtvNode, TimingStats, main_for
 from ltv_msgs_py import contract
@@ -54,6 +55,30 @@ class SensorsNode(LtvNode):
         self.latest_faults = None
         if self.schedule:
             self.subscription("faults", self.on_faults)
+
+    GNC_READER_WAIT_S = 3.0
+    """How long the first sensor tick waits for an external GNC's reader (below the 5 s watchdog)."""
+
+    def wait_for_late_readers(self, timeout_s: float = 5.0) -> None:
+        """Before the first sensor message: with an external GNC, also wait until our IMU or pose
+        writer is matched with a reader beyond our own (recorder, observers), i.e. the GNC's.
+
+        The GNC announces itself once *its* readers see our writers; DDS discovery is not
+        symmetric, so our writers may not yet see its readers (under load by hundreds of ms), and
+        a volatile first message would be lost to it.  A GNC that reads neither topic costs
+        GNC_READER_WAIT_S once, with a warning."""
+        if self.gnc_kind != "builtin":
+            own = {key: self._pubs[key][1] + len(self.observers) for key in ("imu", "pose")}
+            deadline = time.monotonic() + self.GNC_READER_WAIT_S
+            while not any(self._pubs[key][0].get_subscription_count() > n for key, n in own.items()):
+                if time.monotonic() > deadline:
+                    self.get_logger().warning(
+                        f"sensors: no GNC reader matched on {contract.TOPIC['imu'].name} or "
+                        f"{contract.TOPIC['pose'].name} after {self.GNC_READER_WAIT_S:g} s: "
+                        "its first messages may be lost (docs/interface.md)")
+                    break
+                time.sleep(0.002)
+        super().wait_for_late_readers(timeout_s)
 
     def on_truth(self, msg) -> None:
         try:

@@ -261,7 +261,7 @@ def run_graph(cfg: dict, run_dir: Path, seed: int, mode: str = "lockstep", gnc: 
     plant_params = {"gnc_timeout_s": gnc_timeout_s,
                     "startup_timeout_s": gnc_wait_s if gnc != "builtin" or gnc_cmd else 120.0}
     if extras:  # observers announce themselves on /ltv/sync/ready; the plant waits for them
-        plant_params["observers"] = ",".join(extras)
+        params["observers"] = ",".join(extras)
     plant_params.update(extra_params or {})
     result = GraphResult(run_dir, lease.domain)
     env_line = write_gnc_env(run_dir, env)
