@@ -175,18 +175,20 @@ def _config(cfg: dict, kind: str, point: Point, value: float) -> dict:
     return out
 
 
-def fly_configs(configs: Sequence[dict], workers: int = 1, batch_size: int | None = None, client=None) -> list[dict]:
+def fly_configs(configs: Sequence[dict], workers: int = 1, batch_size: int | None = None, client=None,
+                progress=None) -> list[dict]:
     """Fly each configuration (nominal, seed 0) with the batch engine; return their run summaries.
 
     The configurations are split into ``workers`` chunks (at most ``batch_size`` each, default 256),
-    flown in this process or, with a Dask ``client``, on its workers."""
+    flown in this process or, with a Dask ``client``, on its workers.  ``progress(t, active, total)``
+    (in this process only) is the batch engine's callback, every 250 ticks."""
     if batch_size is None:
         batch_size = max(1, min(256, math.ceil(len(configs) / max(1, workers))))
     chunks = [list(range(a, min(a + batch_size, len(configs)))) for a in range(0, len(configs), batch_size)]
     if client is None:
         out = []
         for ch in chunks:
-            out.extend(_fly_chunk([configs[i] for i in ch]))
+            out.extend(_fly_chunk([configs[i] for i in ch], progress))
         return out
     futures = [client.submit(_fly_chunk, [configs[i] for i in ch], pure=False) for ch in chunks]
     out = []
@@ -195,12 +197,12 @@ def fly_configs(configs: Sequence[dict], workers: int = 1, batch_size: int | Non
     return out
 
 
-def _fly_chunk(configs: Sequence[dict]) -> list[dict]:
+def _fly_chunk(configs: Sequence[dict], progress=None) -> list[dict]:
     from ltv_engines.batch import build_members, fly_batch
     from ltv_engines.summary import summarise
 
     systems, rngs = build_members(configs[0], [0] * len(configs), disperse=False, configs=configs)
-    results = fly_batch(systems, rngs, trajectory_every=10 ** 9)
+    results = fly_batch(systems, rngs, trajectory_every=10 ** 9, progress=progress)
     out = []
     for c, s, r in zip(configs, systems, results):
         summ = summarise(c, s, r.flight_result(), "batch", 0)
@@ -218,6 +220,7 @@ def search(cfg: dict, kind: str, points: list[Point], candidates: int = 8, round
     limit = upper_limit or (SCHEMA["mission"]["altitude_m"].hi if kind == "altitude"
                             else SCHEMA["mission"]["distance_m"].hi)
     t0 = time.perf_counter()
+    meter = _Progress(kind, rounds, enabled=progress)
     r = 0
     extra = 0
     while r < rounds:
@@ -235,12 +238,13 @@ def search(cfg: dict, kind: str, points: list[Point], candidates: int = 8, round
             jobs += [(p, float(v)) for v in vals]
         if not jobs:
             break
-        if progress:
-            sys.stderr.write(f"\r  envelope {kind}: round {r + 1}/{rounds}, {len(jobs)} flights, "
-                             f"{time.perf_counter() - t0:5.0f} s   ")
-            sys.stderr.flush()
+        # flights left after this round (an upper bound: rounds after the first fly only the points
+        # with a feasible value, and only until the bracket stops moving)
+        later = (rounds - r - 1) * candidates * (len(points) if r == 0 else sum(p.best is not None for p in points))
+        meter.round_start(r + 1, len(jobs), later)
         configs = [_config(cfg, kind, p, v) for p, v in jobs]
-        summaries = fly_configs(configs, workers, client=client)
+        summaries = fly_configs(configs, workers, client=client, progress=meter.in_flight)
+        meter.round_done(len(jobs))
         for (p, v), s in zip(jobs, summaries):
             viol = violations(s)
             if log is not None:
@@ -263,9 +267,78 @@ def search(cfg: dict, kind: str, points: list[Point], candidates: int = 8, round
             extra += 1
             continue  # repeat round 1 on the raised bounds
         r += 1
-    if progress:
-        sys.stderr.write("\n")
+    meter.close()
     return points
+
+
+class _Progress:
+    """The envelope's progress on stderr: the round, the flights of the round still in the air and
+    the simulated time they reached, the elapsed time and, once a round is complete, an ETA from
+    the wall time per flight measured so far (round 1 flies the longest flights, up to the upper
+    bound of every bracket, so the ETA it gives is pessimistic).  On a terminal one line redrawn
+    with a carriage return; otherwise one line per round."""
+
+    def __init__(self, kind: str, rounds: int, enabled: bool = True, stream=None):
+        self.stream = stream or sys.stderr
+        self.enabled = enabled
+        try:
+            self.tty = bool(self.stream.isatty())
+        except (AttributeError, ValueError):
+            self.tty = False
+        self.kind, self.rounds = kind, rounds
+        self.t0 = time.perf_counter()
+        self.flown = 0  # flights completed in earlier rounds
+        self.flown_wall = 0.0
+        self.round = 0
+        self.jobs = 0
+        self.later = 0
+        self.round_t0 = self.t0
+        self._last = 0.0
+
+    def eta_s(self, left_in_round: int) -> float | None:
+        if self.flown == 0:
+            return None
+        return self.flown_wall / self.flown * (left_in_round + self.later)
+
+    def line(self, in_air: str, left_in_round: int) -> str:
+        elapsed = time.perf_counter() - self.t0
+        eta = self.eta_s(left_in_round)
+        eta_text = f", ETA {eta:.0f} s" if eta is not None else ", ETA after round 1"
+        return (f"  envelope {self.kind}: round {self.round}/{self.rounds}, {self.jobs} flights{in_air}, "
+                f"elapsed {elapsed:.0f} s{eta_text}")
+
+    def round_start(self, number: int, jobs: int, later: int) -> None:
+        self.round, self.jobs, self.later = number, jobs, later
+        self.round_t0 = time.perf_counter()
+        if self.enabled and self.tty:
+            self._write(self.line("", jobs))
+
+    def in_flight(self, t_s: float, active: int, total: int) -> None:
+        """fly_batch's callback (every 250 ticks of a batch)."""
+        if not (self.enabled and self.tty) or time.perf_counter() - self._last < 0.25:
+            return
+        self._last = time.perf_counter()
+        self._write(self.line(f" ({active} of {total} in the air at t = {t_s:.0f} s)", self.jobs))
+
+    def round_done(self, jobs: int) -> None:
+        self.flown += jobs
+        self.flown_wall += time.perf_counter() - self.round_t0
+        if self.enabled:
+            text = self.line(" flown", 0)
+            if self.tty:
+                self._write(text)
+            else:
+                self.stream.write(text + "\n")
+                self.stream.flush()
+
+    def _write(self, text: str) -> None:
+        self.stream.write("\r" + text + "   ")
+        self.stream.flush()
+
+    def close(self) -> None:
+        if self.enabled and self.tty:
+            self.stream.write("\n")
+            self.stream.flush()
 
 
 MAX_POINTS = 200
@@ -389,12 +462,42 @@ def _result(cfg, kind, points, braking_rule, candidates, rounds, wall) -> dict:
                      "T_s": td.get("time_s"), "touchdown_speed_mps": td.get("speed_mps"),
                      "max_accel_mps2": s.get("max_accel_mps2"), "fuel_used_kg": s.get("fuel_used_kg"),
                      "flights": p.flights})
-    feasible = [r for r in rows if r["max_m"] is not None]
-    peak = max(feasible, key=lambda r: r["max_m"]) if feasible else None
-    return {"scenario": cfg["name"], "kind": kind, "points": rows, "peak": peak, "paper": PAPER[kind],
+    maximum, why = grid_maximum(rows)
+    return {"scenario": cfg["name"], "kind": kind, "points": rows, "maximum": maximum,
+            "peak": maximum if maximum is not None and not why else None, "not_a_peak_because": why,
+            "paper": PAPER[kind],
             "limits": {"a_max_mps2": A_MAX_MPS2, "V_final_max_mps": V_FINAL_MAX_MPS, "fuel": "propellant to touchdown"},
             "braking_rule": braking_rule, "candidates": candidates, "rounds": rounds, "wall_time_s": wall,
             "acceleration": "largest kinematic |dV/dt| of the flight (ltv_engines.inprocess)"}
+
+
+def grid_maximum(rows: list[dict]) -> tuple[dict | None, list[str]]:
+    """The row with the largest maximum, and why it is not a peak of the envelope (empty: it is).
+
+    A peak is a maximum over V with a lower value on each side (the speeds tried next to it, at its
+    H) and a closed bracket (an infeasible value was found above it).  A maximum at the lowest or
+    highest speed tried, or at the upper bound of the search, only says the peak lies there or
+    beyond."""
+    feasible = [r for r in rows if r["max_m"] is not None]
+    if not feasible:
+        return None, []
+    best = max(feasible, key=lambda r: r["max_m"])
+    same_h = sorted((r for r in rows if r["altitude_m"] == best["altitude_m"]), key=lambda r: r["speed_mps"])
+    speeds = [r["speed_mps"] for r in same_h]
+    why = []
+    if len(speeds) == 1:
+        why.append(f"only one speed was tried (V = {best['speed_mps']:g} m/s)")
+    elif best["speed_mps"] == speeds[-1]:
+        why.append(f"it is at the highest speed tried (V = {speeds[-1]:g} m/s): the envelope may rise beyond it")
+    elif best["speed_mps"] == speeds[0]:
+        why.append(f"it is at the lowest speed tried (V = {speeds[0]:g} m/s): the envelope may rise below it")
+    else:
+        i = speeds.index(best["speed_mps"])
+        if any((same_h[j]["max_m"] or 0.0) >= best["max_m"] for j in (i - 1, i + 1)):
+            why.append("a neighbouring speed reaches as far (a plateau, not a peak)")
+    if best["first_infeasible_m"] is None:
+        why.append("no infeasible value was found above it (the upper bound of the search)")
+    return best, why
 
 
 COLORS = {"fuel": "tab:orange", "a_max": "tab:red", "V_final": "tab:purple", "other": "tab:gray", "none": "tab:green"}
@@ -448,6 +551,28 @@ def _plot(path: Path, cfg: dict, kind: str, result: dict) -> None:
         ax.set_title(f"{cfg['name']}: maximum altitude, vertical evolution (Figure 26)", fontsize=9)
         p = result["paper"]
         ax.plot([p["speed_mps"]], [p["peak_m"] / 1000.0], "k*", ms=10, label="paper peak 2.4 km at 21 m/s")
+    elif len({r["speed_mps"] for r in rows}) == 1:  # one speed: D_max against H, one point per altitude
+        v0 = rows[0]["speed_mps"]
+        sel = sorted(rows, key=lambda r: r["altitude_m"])
+        ax.plot([r["altitude_m"] / 1000.0 for r in sel], [(r["max_m"] or 0.0) / 1000.0 for r in sel], "-", color="k", lw=1)
+        for r in sel:
+            ax.annotate(f"H = {r['altitude_m']:g} m", (r["altitude_m"] / 1000.0, (r["max_m"] or 0.0) / 1000.0),
+                        xytext=(4, 4), textcoords="offset points", fontsize=7)
+        ax.set_ylabel("maximum distance D_max [km]")
+        ax.set_xlabel("altitude H of the horizontal flight [km]")
+        ax.set_title(f"{cfg['name']}: maximum distance at V = {v0:g} m/s against H (cf. Figure 27)", fontsize=9)
+        seen = set()
+        for r in sel:
+            c = _first(r["limiting"])
+            ax.plot([r["altitude_m"] / 1000.0], [(r["max_m"] or 0.0) / 1000.0], "o", color=COLORS[c], ms=5,
+                    label=f"limited by {c}" if c not in seen else None)
+            seen.add(c)
+        ax.grid(True, lw=0.3)
+        ax.legend(fontsize=7)
+        fig.tight_layout()
+        fig.savefig(path, dpi=120)
+        plt.close(fig)
+        return
     else:
         for hh in sorted({r["altitude_m"] for r in rows}):
             sel = [r for r in rows if r["altitude_m"] == hh]
@@ -482,13 +607,17 @@ def describe(result: dict) -> str:
         lines.append(f"{r['speed_mps']:8.2f} {_num(r['altitude_m'], '7.0f'):>7} {r['braking_rule']:>9} "
                      f"{r['braking_altitude_m']:7.1f} {_num(r['max_m'], '9.1f'):>9} "
                      f"{_num(r['first_infeasible_m'], '9.1f'):>9}  {r['limiting']}")
-    pk, p = result["peak"], result["paper"]
+    pk, p = result.get("maximum", result["peak"]), result["paper"]
     what = "altitude" if kind == "altitude" else "distance"
     if pk:
         at = f"V = {pk['speed_mps']:g} m/s" + (f", H = {pk['altitude_m']:g} m" if pk["altitude_m"] is not None else "")
         paper_at = f"V = {p['speed_mps']:g} m/s" + (f", H = {p['altitude_m']:g} m" if "altitude_m" in p else "")
-        lines.append(f"peak: maximum {what} {pk['max_m'] / 1000.0:.3f} km at {at} "
-                     f"(paper: {p['peak_m'] / 1000.0:.2f} km at {paper_at})")
+        why = result.get("not_a_peak_because") or []
+        head = "peak" if not why else "largest on this grid (not a peak)"
+        lines.append(f"{head}: maximum {what} {pk['max_m'] / 1000.0:.3f} km at {at} "
+                     f"(paper's peak: {p['peak_m'] / 1000.0:.2f} km at {paper_at})")
+        for reason in why:
+            lines.append(f"  not a peak: {reason}")
     else:
         lines.append(f"no feasible {what} on this grid")
     return "\n".join(lines)

@@ -32,7 +32,8 @@ def cmd_envelope(args) -> int:
 
         print(f"envelope: {points} point(s) x {args.candidates} candidates x {args.rounds} rounds"
               + (" x 3 braking rules" if args.braking == "best" else "") + f" = up to {flights} flights "
-              f"(batch engine; each point's candidates fly together)", file=sys.stderr)
+              f"(batch engine; each point's candidates fly together); the ETA appears after round 1, which "
+              f"flies the longest flights", file=sys.stderr)
     out = Path(args.out) if args.out else default_run_dir(f"{cfg['name']}-envelope")
     from ltv.api import check_out_dir
 
