@@ -88,3 +88,57 @@ def test_the_check_fails_on_a_planted_upward_import(tmp_path):
     assert any("imports ltv_engines.batch (layer 4)" in b for b in bad)
     assert any("a model imports rclpy" in b for b in bad)
     assert any("ltv_assembly/bad.py:2" in b for b in bad)
+
+
+def unresolved_imports(src: Path) -> list[str]:
+    """Imports of the project's own packages (absolute or relative, also inside functions) that name
+    a module that does not exist: a lazy import in a rarely run function fails only when it runs."""
+    table = layers(src)
+    bad = []
+    for pkg, (_level, folder) in table.items():
+        root = src / folder
+        for path in sorted((root / pkg).rglob("*.py")):
+            package = ".".join(path.relative_to(root).with_suffix("").parts[:-1])
+            tree = ast.parse(path.read_text(), str(path))
+            for node in ast.walk(tree):
+                if isinstance(node, ast.ImportFrom) and node.level:
+                    base = package.split(".")[: len(package.split(".")) - (node.level - 1)]
+                    mod = ".".join(base + ([node.module] if node.module else []))
+                    names = [a.name for a in node.names]
+                elif isinstance(node, ast.ImportFrom) and node.module:
+                    mod, names = node.module, [a.name for a in node.names]
+                elif isinstance(node, ast.Import):
+                    mod, names = None, [a.name for a in node.names]
+                else:
+                    continue
+                targets = [mod] if mod else names
+                for target in targets:
+                    if target.split(".")[0] not in table:
+                        continue
+                    t = table[target.split(".")[0]][1]
+                    as_path = src / t / Path(*target.split("."))
+                    if not (as_path.with_suffix(".py").is_file() or (as_path / "__init__.py").is_file()):
+                        bad.append(f"{path.relative_to(src)}:{node.lineno} imports {target}, which does not exist")
+                    elif mod and (as_path / "__init__.py").is_file():  # from package import submodule-or-name
+                        for n in names:
+                            sub = as_path / n
+                            text = (as_path / "__init__.py").read_text()
+                            if not (sub.with_suffix(".py").is_file() or (sub / "__init__.py").is_file()
+                                    or re.search(rf"\b{re.escape(n)}\b", text)):
+                                bad.append(f"{path.relative_to(src)}:{node.lineno} imports {n} from {target}, "
+                                           "which has no such module or name")
+    return bad
+
+
+def test_every_internal_import_names_a_module_that_exists():
+    assert unresolved_imports(SRC) == []
+
+
+def test_the_import_check_fails_on_a_planted_missing_module(tmp_path):
+    pkg = tmp_path / "src" / "5_tools" / "tool_pkg"
+    pkg.mkdir(parents=True)
+    (pkg / "__init__.py").write_text("")
+    (pkg / "real.py").write_text("X = 1\n")
+    (pkg / "user.py").write_text("def f():\n    from .gone import y\n    from .real import X\n    from tool_pkg import real\n")
+    bad = unresolved_imports(tmp_path / "src")
+    assert len(bad) == 1 and "tool_pkg.gone" in bad[0]

@@ -78,10 +78,10 @@ def configs(missions: list[Mission], seeds) -> list[tuple[dict, int]]:
 
 def plan_and_fly(grid: list[tuple[str, dict]], seeds=(0, 1, 2), chunk: int = 128, progress: bool = False) -> list[Mission]:
     """Plan every mission, fly every member (vertical and horizontal in separate batches)."""
-    from .batch import build_members, fly_batch
-    from .planning import plan
+    from ltv_engines.batch import build_members, fly_batch
+    from ltv_assembly.planning import plan
     from ltv_assembly.scenario import load
-    from .summary import summarise
+    from ltv_engines.summary import summarise
 
     missions = [Mission(sc, dict(m)) for sc, m in grid]
     for m in missions:
