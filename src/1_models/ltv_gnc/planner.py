@@ -29,8 +29,8 @@ The reduced model (every equation is the full model's, only the degrees of freed
 
 What it does not model: the attitude dynamics and their noise, wind, dispersions.  The
 verdict therefore keeps margins: the reserve of propellant, the 2 m/s touchdown limit.
-The reduced model is integrated at ``STEP_S`` (0.05 s) with the exact discretisation of
-the throttle lag: about 0.1-0.5 s of computing for a flight on an idle machine.
+The reduced model is integrated at the GNC's period (0.02 s by default) with the exact
+discretisation of the throttle lag: about 0.2-1.5 s of computing for a flight on an idle machine.
 """
 from __future__ import annotations
 
@@ -45,7 +45,6 @@ from ltv_plant.ops import SCALAR
 from .guidance import ASCENT, BRAKING, DESCENT, HORIZONTAL, TOUCHDOWN, Guidance, Phase
 
 A_MAX_MPS2 = 30.0  # section 6.1: maximum acceleration during a manoeuvre
-STEP_S = 0.05  # the planner's step (the flight's GNC runs at 0.02 s)
 HORIZONTAL_LAG_S = 0.6  # V_x behind V_xd (attitude loop), see the module docstring
 HORIZON_S = 5000.0  # the planner flies until touchdown or burnout (70 kg last < 500 s at any throttle that flies)
 LIMITS = ("lift-off thrust", "propellant", "touchdown speed", "acceleration")
@@ -118,14 +117,16 @@ def _drag_accel(model, y, vx, vy, mass):
 
 def plan_mission(guidance: Guidance, initial_position=(0.0, 0.1, 0.0), initial_velocity=(0.0, 0.1, 0.0),
                  timeout_s: float = 600.0, crash_speed_mps: float = 2.0, arm_altitude_m: float = 1.0,
-                 step_s: float = STEP_S) -> Plan:
+                 step_s: float | None = None, trace: list | None = None) -> Plan:
     """Fly ``guidance``'s mission on the reduced model of the module docstring; return the :class:`Plan`.
 
-    ``step_s``: the planner's GNC period and integration step (the guidance's references are
-    generated at this period; 0.05 s keeps the predictions within 0.5 % of the 0.02 s ones)."""
-    if guidance.mission.guidance == "paper":  # raw steps saturate the loop: plan at the GNC's own period
-        step_s = min(step_s, guidance.period_s)
-    guidance = replace(guidance, period_s=step_s)
+    ``step_s``: the planner's GNC period and integration step; default: the guidance's own period
+    (the GNC's rate, 0.02 s).  A coarser step is not safe: on a 10 m hop at full throttle a 0.05 s
+    step shortens the predicted flight by 11 % (9.78 s against 11.04 s at 0.02 s and 11.21 s flown),
+    because the braking law is re-planned from the altitude every GNC period.
+    ``trace``: a list that receives ``(t, x, y, vx, vy, vyd, throttle)`` of every step."""
+    if step_s is not None:
+        guidance = replace(guidance, period_s=step_s)
     model, ms, g_ = guidance.model, guidance.mission, guidance.gains
     veh, act = model.vehicle, model.actuators
     grav = model.gravity_mps2
@@ -198,6 +199,8 @@ def plan_mission(guidance: Guidance, initial_position=(0.0, 0.1, 0.0), initial_v
         ty = math.sqrt(max(thrust * thrust - tx * tx, 0.0))
         ay = ty / mass - grav + dy
         peak_a = max(peak_a, math.hypot(ax, ay))
+        if trace is not None:
+            trace.append((t, x, y, vx, vy, st.vyd, d_out))
         y_old, vy_old = y, vy
         x += 0.5 * (vx + vx_new) * dt
         vx = vx_new

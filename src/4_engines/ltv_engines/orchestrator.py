@@ -322,7 +322,10 @@ def run_graph(cfg: dict, run_dir: Path, seed: int, mode: str = "lockstep", gnc: 
 
 
 def _die_with_parent() -> None:
-    """In the child: receive SIGTERM when the orchestrator dies, so no node outlives its run."""
+    """In the child: receive SIGTERM when the orchestrator dies, so no node outlives its run; and
+    SIGINT back to its default (a shell starts background jobs with SIGINT ignored, which the
+    nodes would inherit: the orchestrator's SIGINT, the graceful stop, would then do nothing)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
     try:
         import ctypes
 
