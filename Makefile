@@ -35,9 +35,19 @@ $(STAMP): requirements.lock pyproject.toml | $(VENV)/bin/python
 run: $(STAMP)
 	$(ROS_LOCAL_ENV) $(VENV)/bin/ltv run scenarios/case1.yaml $(ARGS)
 
+# The suite runs on PYTEST_JOBS processes (pytest-xdist, one test file per process at a time, so a
+# file's shared flights are flown once); PYTEST_JOBS=0 runs it in this process.  Every ROS run
+# leases its own ROS_DOMAIN_ID, so flights of two files never meet.
+PYTEST_JOBS ?= 2
+ifeq ($(PYTEST_JOBS),0)
+PYTEST_DIST :=
+else
+PYTEST_DIST := -n $(PYTEST_JOBS) --dist loadfile
+endif
+
 test: $(STAMP)
 	$(ROS_LOCAL_ENV) PYTHONHASHSEED=0 MPLBACKEND=Agg \
-	$(VENV)/bin/python -m pytest -q $(PYTEST_MARK) $(PYTEST_ARGS)
+	$(VENV)/bin/python -m pytest -q $(PYTEST_DIST) $(PYTEST_MARK) $(PYTEST_ARGS)
 
 bench: $(STAMP)
 	$(VENV)/bin/python tools/bench_plant.py

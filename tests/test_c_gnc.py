@@ -119,23 +119,29 @@ def test_bad_arguments_and_a_bad_scenario_exit_2(c_gnc, tmp_path):
 FLIGHTS = {"case1": "scenarios/case1.yaml", "case2": "scenarios/case2.yaml"}
 
 
+class _Flights(dict):
+    """Case 1 / case 2 with the section 6.3 sensor noise, lockstep, each flown when first asked for
+    (case 2, 255 s of flight, only in the slow suite)."""
+
+    def __init__(self, c_gnc, base):
+        super().__init__()
+        self.c_gnc, self.base = c_gnc, base
+
+    def __missing__(self, name):
+        p = subprocess.run([*LTV, "run", FLIGHTS[name], "--set", "sensors.enabled=true", "--quiet",
+                            "--gnc-cmd", f"exec {self.c_gnc}", "--out", str(self.base / name)],
+                           cwd=ROOT, capture_output=True, text=True, timeout=900)
+        self[name] = (p.returncode, p.stdout, p.stderr, self.base / name)
+        return self[name]
+
+
 @pytest.fixture(scope="module")
 def flights(c_gnc, tmp_path_factory):
-    """Case 1 and case 2 with the section 6.3 sensor noise, lockstep, both at once (2 cores)."""
-    base = tmp_path_factory.mktemp("c_gnc_flights")
-    procs = {name: subprocess.Popen([*LTV, "run", path, "--set", "sensors.enabled=true", "--quiet",
-                                     "--gnc-cmd", f"exec {c_gnc}", "--out", str(base / name)],
-                                    cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-             for name, path in FLIGHTS.items()}
-    out = {}
-    for name, p in procs.items():
-        stdout, stderr = p.communicate(timeout=900)
-        out[name] = (p.returncode, stdout, stderr, base / name)
-    return out
+    return _Flights(c_gnc, tmp_path_factory.mktemp("c_gnc_flights"))
 
 
 @pytest.mark.ros
-@pytest.mark.parametrize("name", sorted(FLIGHTS))
+@pytest.mark.parametrize("name", ["case1", pytest.param("case2", marks=pytest.mark.slow)])
 def test_c_gnc_lands_with_sensor_noise(flights, name):
     code, stdout, stderr, run_dir = flights[name]
     s = summary(run_dir)

@@ -63,7 +63,9 @@ def members(folder: Path) -> list[dict]:
 
 
 def test_campaign_through_a_dask_scheduler_gives_the_local_rows(cluster, tmp_path):
-    common = ["mc", "scenarios/case1.yaml", "--runs", "4", "--seed", "4", "--batch-size", "2", "--quiet", "--no-plots"]
+    # 20 s of flight (ascent, noise and dispersions on): the rows, not the landing, are the point
+    common = ["mc", "scenarios/case1.yaml", "--runs", "4", "--seed", "4", "--batch-size", "2", "--quiet", "--no-plots",
+              "--set", "run.timeout_s=20"]
     remote = subprocess.run([*LTV, *common, "--scheduler", cluster, "--out", str(tmp_path / "remote")], cwd=ROOT,
                             capture_output=True, text=True, timeout=900)
     assert remote.returncode == 0, remote.stdout + remote.stderr
@@ -73,4 +75,5 @@ def test_campaign_through_a_dask_scheduler_gives_the_local_rows(cluster, tmp_pat
     a, b = members(tmp_path / "remote"), members(tmp_path / "local")
     assert [r["member"] for r in a] == list(range(4))
     assert a == b
-    assert all(r["status"] == "landed" for r in a)
+    assert all(r["status"] == "timeout" for r in a)
+    assert len({r["fuel_used_kg"] for r in a}) == 4  # four different members (dispersed), not one row four times

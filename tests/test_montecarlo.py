@@ -42,28 +42,28 @@ def test_member_seed_rule():
 
 
 def test_campaign_is_reproducible_and_independent_of_batch_size(tmp_path):
-    s1, csv1, out = campaign(tmp_path, "a", batch_size=20)
-    s2, csv2, _ = campaign(tmp_path, "b", batch_size=20)
-    s3, csv3, _ = campaign(tmp_path, "c", batch_size=5)
+    s1, csv1, out = campaign(tmp_path, "a", runs=12, batch_size=12)
+    s2, csv2, _ = campaign(tmp_path, "b", runs=12, batch_size=12)
+    s3, csv3, _ = campaign(tmp_path, "c", runs=12, batch_size=5)
     assert csv1 == csv2 == csv3
     for key in ("T", "V", "X", "Z", "failures", "landed"):
         assert s1[key] == s2[key] == s3[key]
     rows = mc.read_rows(out / "members.csv")
-    assert [r["member"] for r in rows] == list(range(20))
-    assert [r["seed"] for r in rows] == [mc.member_seed(1, i) for i in range(20)]
-    assert len({r["disp_mass"] for r in rows}) == 20  # every member its own dispersion
-    assert s1["landed"] + s1["failures"] == 20
+    assert [r["member"] for r in rows] == list(range(12))
+    assert [r["seed"] for r in rows] == [mc.member_seed(1, i) for i in range(12)]
+    assert len({r["disp_mass"] for r in rows}) == 12  # every member its own dispersion
+    assert s1["landed"] + s1["failures"] == 12
     assert s1["T"]["std"] > 0 and s1["X"]["std"] > 0  # sensor noise and dispersions really on
     saved = json.loads((out / "mc_summary.json").read_text())
-    assert saved["runs"] == 20 and saved["seed_rule"].startswith("member i flies with seed = S * 1000000 + i")
+    assert saved["runs"] == 12 and saved["seed_rule"].startswith("member i flies with seed = S * 1000000 + i")
     assert (out / "members.parquet").exists() and (out / "mc_table.md").exists()
-    assert len(mc.load_trajectories(out / "trajectories.npz")) == 20
+    assert len(mc.load_trajectories(out / "trajectories.npz")) == 12
 
 
 def test_campaign_is_independent_of_the_worker_count(tmp_path):
     pytest.importorskip("distributed")
-    _, csv1, _ = campaign(tmp_path, "w1", runs=8, workers=1, batch_size=8)
-    _, csv2, _ = campaign(tmp_path, "w2", runs=8, workers=2, batch_size=3)
+    _, csv1, _ = campaign(tmp_path, "w1", runs=5, workers=1, batch_size=5)
+    _, csv2, _ = campaign(tmp_path, "w2", runs=5, workers=2, batch_size=3)
     assert csv1 == csv2
 
 

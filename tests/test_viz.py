@@ -370,8 +370,11 @@ def test_campaign_report_renders_in_a_headless_browser(tmp_path):
     if exe is None:
         pytest.skip("no chromium: apt-get install -y chromium (the .ci/run script does)")
     mc = tmp_path / "mc"
+    # a 25 m hop (17 s of flight, the capability guidance): the page, not the mission, is under test
     proc = subprocess.run([*LTV, "mc", "scenarios/case1.yaml", "--runs", "8", "--seed", "2", "--out", str(mc),
-                           "--quiet"], cwd=ROOT, capture_output=True, text=True, timeout=600)
+                           "--set", "mission.guidance=capability", "--set", "mission.altitude_m=25",
+                           "--set", "mission.speed_mps=6", "--quiet"], cwd=ROOT, capture_output=True, text=True,
+                          timeout=600)
     assert proc.returncode == 0, proc.stderr
     proc = subprocess.run([*LTV, "report", str(mc)], cwd=ROOT, capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr
