@@ -305,9 +305,7 @@ def test_run_files_are_readable_by_others(case1_inprocess):
 @pytest.fixture(scope="module")
 def small_campaign(tmp_path_factory):
     out = tmp_path_factory.mktemp("mc") / "case1-mc"
-    # a shortened case 1 (y_d = 40 m at 5 m/s, about 25 s of flight) that every member lands
-    proc = ltv("mc", "scenarios/case1.yaml", "--runs", "12", "--seed", "1", "--out", out, "--quiet",
-               "--set", "mission.altitude_m=40", "--set", "mission.speed_mps=5", timeout=600)
+    proc = ltv("mc", "scenarios/case1.yaml", "--runs", "12", "--seed", "1", "--out", out, "--quiet", timeout=600)
     assert proc.returncode == 0, proc.stderr
     return out, proc
 
