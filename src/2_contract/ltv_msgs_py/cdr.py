@@ -160,33 +160,137 @@ def decode_array(raw) -> tuple[list[tuple[str, int, int]], int, tuple]:
     return dims, data_offset, r.get(f"{n}d", 8 * n, 8)
 
 
-def _time(r: _Reader) -> tuple[int, int]:
+def _time(r: _Reader, strict: bool = True) -> tuple[int, int]:
     sec, nsec = r.get("iI", 8, 4)
-    if nsec >= _NS:
+    if strict and nsec >= _NS:
         raise ValueError(f"nanosec {nsec} is not below 1e9")
     return sec, nsec
 
 
-def decode_header(r: _Reader) -> tuple[int, int, str]:
-    sec, nsec = _time(r)
+def decode_header(r: _Reader, strict: bool = True) -> tuple[int, int, str]:
+    """(sec, nanosec, frame_id) of a std_msgs/Header; ``strict``: a nanosec of 1e9 or more is a ValueError
+    (rclpy itself accepts any uint32 there)."""
+    sec, nsec = _time(r, strict)
     return sec, nsec, r.string()
 
 
-def decode_imu(raw) -> tuple[int, int, str, tuple, tuple, tuple]:
+def decode_imu(raw, strict: bool = True) -> tuple[int, int, str, tuple, tuple, tuple]:
     """(sec, nanosec, frame_id, quaternion (x, y, z, w), angular velocity, linear acceleration)."""
     r = _Reader(raw)
-    sec, nsec, frame = decode_header(r)
+    sec, nsec, frame = decode_header(r, strict)
     v = r.get("4d9d3d9d3d9d", 8 * 37, 8)
     return sec, nsec, frame, v[0:4], v[13:16], v[25:28]
 
 
-def decode_pose(raw) -> tuple[int, int, str, tuple, tuple]:
+def decode_pose(raw, strict: bool = True) -> tuple[int, int, str, tuple, tuple]:
     """(sec, nanosec, frame_id, position, quaternion (x, y, z, w))."""
     r = _Reader(raw)
-    sec, nsec, frame = decode_header(r)
+    sec, nsec, frame = decode_header(r, strict)
     v = r.get("3d4d", 56, 8)
     return sec, nsec, frame, v[0:3], v[3:7]
 
 
 def decode_clock(raw) -> tuple[int, int]:
     return _time(_Reader(raw))
+
+
+# -- precompiled shapes for the hot paths -----------------------------------------------------
+# A contract message has a fixed shape: an array's layout (label, size) and a header's frame_id never
+# change, so everything but the numbers is a constant prefix and the numbers are one struct call.
+# Each shape is built FROM the generic encoder above (same bytes: tests/test_cdr.py), and its fast
+# decoder accepts only bytes whose constant part is exactly ours; anything else (another publisher's
+# padding, another label, length or frame) goes through the generic decoder, which gives the same
+# values or raises.
+class ArrayShape:
+    """A Float64MultiArray with one labelled dimension of ``size`` values (the contract's layouts)."""
+
+    __slots__ = ("label", "size", "prefix", "n_prefix", "body", "length")
+
+    def __init__(self, label: str, size: int):
+        full = encode_array(label, (0.0,) * size)
+        self.label, self.size = label, size
+        self.length = len(full)
+        self.n_prefix = self.length - 8 * size
+        self.prefix = full[:self.n_prefix]
+        self.body = struct.Struct(f"<{size}d")
+
+    def encode(self, values) -> bytes:
+        """The same bytes as ``encode_array(label, values)``; struct.error unless ``size`` numbers."""
+        return self.prefix + self.body.pack(*values)
+
+    def decode(self, raw) -> tuple[list[tuple[str, int, int]], int, tuple]:
+        """What :func:`decode_array` returns, in one struct call when ``raw`` has exactly this shape."""
+        if len(raw) == self.length and raw[:self.n_prefix] == self.prefix:
+            return [(self.label, self.size, self.size)], 0, self.body.unpack_from(raw, self.n_prefix)
+        return decode_array(raw)
+
+
+class _StampedShape:
+    """A message that starts with a std_msgs/Header of a fixed frame_id, then ``n`` doubles."""
+
+    __slots__ = ("frame_id", "frame", "n_frame", "head", "length", "body")
+
+    def __init__(self, frame_id: str, example: bytes, n: int):
+        b = frame_id.encode() + b"\x00"
+        self.frame_id = frame_id
+        self.frame = _U32.pack(len(b)) + b  # the frame_id as CDR writes it, at offset 12
+        self.n_frame = 12 + len(self.frame)
+        self.length = len(example)
+        self.head = self.length - 8 * n  # where the doubles start (after the header's padding)
+        self.body = struct.Struct(f"<{n}d")
+
+    def _pack(self, t: float, values) -> bytes:
+        sec, nsec = stamp_parts(t)
+        pad = b"\x00" * (self.head - self.n_frame)
+        return _HEADER + _I32U32.pack(sec, nsec) + self.frame + pad + self.body.pack(*values)
+
+    def _unpack(self, raw):
+        """(sec, nanosec, values) when ``raw`` has exactly this shape, else None."""
+        if len(raw) == self.length and raw[1] == 1 and raw[12:self.n_frame] == self.frame:
+            sec, nsec = _I32U32.unpack_from(raw, 4)
+            return sec, nsec, self.body.unpack_from(raw, self.head)
+        return None
+
+
+class ImuShape(_StampedShape):
+    """A sensor_msgs/Imu with frame_id ``frame_id`` (covariances as :func:`encode_imu` writes them)."""
+
+    __slots__ = ()
+    _UNKNOWN = (-1.0,) + (0.0,) * 8
+
+    def __init__(self, frame_id: str):
+        super().__init__(frame_id, encode_imu(0.0, frame_id, (0.0,) * 4, (0.0,) * 3, (0.0,) * 3), 37)
+
+    def encode(self, t: float, quaternion, body_rates, specific_force) -> bytes:
+        """The same bytes as ``encode_imu(t, frame_id, ...)``."""
+        u = self._UNKNOWN
+        return self._pack(t, (*quaternion, *u, *body_rates, *u, *specific_force, *u))
+
+    def decode(self, raw, strict: bool = True):
+        """What :func:`decode_imu` returns (one struct call when ``raw`` has exactly this shape)."""
+        got = self._unpack(raw)
+        if got is None or (strict and got[1] >= _NS):
+            return decode_imu(raw, strict)
+        sec, nsec, v = got
+        return sec, nsec, self.frame_id, v[0:4], v[13:16], v[25:28]
+
+
+class PoseShape(_StampedShape):
+    """A geometry_msgs/PoseStamped with frame_id ``frame_id``."""
+
+    __slots__ = ()
+
+    def __init__(self, frame_id: str):
+        super().__init__(frame_id, encode_pose(0.0, frame_id, (0.0,) * 3, (0.0,) * 4), 7)
+
+    def encode(self, t: float, position, quaternion) -> bytes:
+        """The same bytes as ``encode_pose(t, frame_id, position, quaternion)``."""
+        return self._pack(t, (*position, *quaternion))
+
+    def decode(self, raw, strict: bool = True):
+        """What :func:`decode_pose` returns (one struct call when ``raw`` has exactly this shape)."""
+        got = self._unpack(raw)
+        if got is None or (strict and got[1] >= _NS):
+            return decode_pose(raw, strict)
+        sec, nsec, v = got
+        return sec, nsec, self.frame_id, v[0:3], v[3:7]

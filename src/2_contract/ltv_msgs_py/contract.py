@@ -26,7 +26,10 @@ A command answers the sensor tick whose stamp it repeats.
 """
 from __future__ import annotations
 
+import functools
 import math
+import operator
+import sys
 from dataclasses import dataclass, field
 
 from . import rates
@@ -59,7 +62,7 @@ class Layout:
     def size(self) -> int:
         return len(self.elements)
 
-    @property
+    @functools.cached_property
     def label(self) -> str:
         """The ``layout.dim[0].label``: the layout name, then the element names, '|'-separated."""
         return self.name + ":" + "|".join(e.name for e in self.elements)
@@ -97,14 +100,36 @@ def validate_array(layout: Layout, label: str, data, ranges: dict | None = None)
         raise MalformedMessage(f"{layout.name}: layout label {label!r} is not {layout.label!r}")
     if len(data) != layout.size:
         raise MalformedMessage(f"{layout.name}: {len(data)} elements, expected {layout.size}")
-    out = tuple(float(v) for v in data)
-    for e, v in zip(layout.elements, out):
+    out = tuple(map(float, data))
+    lo, hi = _bounds(layout, ranges)
+    if all(map(_le, lo, out)) and all(map(_le, out, hi)):  # the common case, at C speed (see _bounds)
+        return out
+    for e, v in zip(layout.elements, out):  # the first offending element, named
         if not math.isfinite(v):
             raise MalformedMessage(f"{layout.name}.{e.name}: {v!r} is not finite")
         lo, hi = (ranges or {}).get(e.name, (e.lo, e.hi))
         if v < lo or v > hi:
             raise MalformedMessage(f"{layout.name}.{e.name}: {v!r} is outside [{lo:g}, {hi:g}] {e.unit}")
-    return out
+    raise AssertionError(f"{layout.name}: _bounds disagrees with the element check")  # never: see _bounds
+
+
+_le = operator.le
+_BOUNDS: dict = {}
+
+
+def _bounds(layout: Layout, ranges: dict | None) -> tuple[tuple, tuple]:
+    """Per element (lo', hi') with the infinite bounds replaced by the largest finite float, so that
+    ``lo' <= v <= hi'`` holds exactly when ``v`` is finite and inside [lo, hi] (NaN fails every
+    comparison; an infinity fails the finite bound that replaced an infinite one)."""
+    key = (id(layout), None if not ranges else tuple(ranges.items()))
+    got = _BOUNDS.get(key)
+    if got is not None and got[0] is layout:
+        return got[1]
+    big = sys.float_info.max
+    pairs = [(ranges or {}).get(e.name, (e.lo, e.hi)) for e in layout.elements]
+    got = (layout, (tuple(max(lo, -big) for lo, _ in pairs), tuple(min(hi, big) for _, hi in pairs)))
+    _BOUNDS[key] = got
+    return got[1]
 
 
 MAX_STAMP_S = 1e6

@@ -13,7 +13,7 @@ import sys
 from ltv_nodes.runtime import LOCKSTEP, LtvNode, TimingStats, main_for
 from ltv_gnc.navigation import NavEstimate
 from ltv_msgs_py.contract import COMMAND, FAULTS, STAMP_INDEX, STATUS, TRUTH, MalformedMessage
-from ltv_msgs_py.ros import array_message, checked_tick, read_array, read_imu, read_pose
+from ltv_msgs_py.ros import array_bytes, checked_tick, read_array_bytes, read_imu_bytes, read_pose_bytes
 from ltv_plant.sensors import SensorReadings
 
 
@@ -35,25 +35,25 @@ class GncNode(LtvNode):
         # (docs/interface.md, "Faults: messages that do not come")
         self.with_faults = bool(self.system.faults)
         if self.with_faults:
-            self.subscription("faults", lambda m: self.on_input("faults", m))
-        self.subscription("imu", lambda m: self.on_input("imu", m))
-        self.subscription("pose", lambda m: self.on_input("pose", m))
+            self.subscription("faults", lambda m: self.on_input("faults", m), raw=True)
+        self.subscription("imu", lambda m: self.on_input("imu", m), raw=True)
+        self.subscription("pose", lambda m: self.on_input("pose", m), raw=True)
         if self.truth_fed:
-            self.subscription("truth", lambda m: self.on_input("truth", m))
+            self.subscription("truth", lambda m: self.on_input("truth", m), raw=True)
 
-    def on_input(self, key: str, msg) -> None:
+    def on_input(self, key: str, raw: bytes) -> None:
         try:
             if key == "imu":
-                t, q, w, f = read_imu(msg)
+                t, q, w, f = read_imu_bytes(raw)
                 value = (q, w, f)
             elif key == "pose":
-                t, pos, q = read_pose(msg)
+                t, pos, q = read_pose_bytes(raw)
                 value = pos
             elif key == "faults":
-                v = read_array(FAULTS, msg)
+                v = read_array_bytes(FAULTS, raw)
                 t, value = v[STAMP_INDEX], FAULTS.unpack(v, "pose_published") == 1.0
             else:
-                v = read_array(TRUTH, msg)
+                v = read_array_bytes(TRUTH, raw)
                 t, value = v[STAMP_INDEX], NavEstimate(v[TRUTH.span("x", "z")], v[TRUTH.span("vx", "vz")],
                                              v[TRUTH.span("q1", "q4")], v[TRUTH.span("p", "r")])
             k = checked_tick(t, self.base_period, key)
@@ -108,10 +108,10 @@ class GncNode(LtvNode):
             self.timing.tick()  # real time: the wall period between the ticks answered
         self.state, out = self.gnc.step(t, self.state, readings, truth=truth)
         c, e = out.command, out.estimate
-        self.pub["command"].publish(array_message(COMMAND, (t, c.throttle_cmd, c.gimbal_n_cmd, c.gimbal_m_cmd,
+        self.pub["command"].publish(array_bytes(COMMAND, (t, c.throttle_cmd, c.gimbal_n_cmd, c.gimbal_m_cmd,
                                                             c.roll_cmd)))
-        self.pub["status"].publish(array_message(STATUS, (t, c.phase, c.vxd, c.vyd, c.pitch_ref_rad, c.throttle_trim,
-                                                          c.gimbal_n_trim, *e.position, *e.velocity)))
+        self.pub["status"].publish(array_bytes(STATUS, (t, c.phase, c.vxd, c.vyd, c.pitch_ref_rad, c.throttle_trim,
+                                                        c.gimbal_n_trim, *e.position, *e.velocity)))
 
 
 

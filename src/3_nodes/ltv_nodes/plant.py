@@ -33,7 +33,8 @@ import time
 from ltv_nodes.runtime import LOCKSTEP, LtvNode, TimingStats, main_for
 from ltv_msgs_py import contract
 from ltv_msgs_py.contract import COMMAND, FAULTS, STAMP_INDEX, STATUS, THRUSTERS, TRUTH, WIND, MalformedMessage
-from ltv_msgs_py.ros import array_message, clock_message, pose_message, qos_profile, checked_tick, read_array, tick_of, topic_class
+from ltv_msgs_py.ros import (array_bytes, checked_tick, clock_bytes, pose_bytes, qos_profile, read_array_bytes,
+                             topic_class)
 from ltv_plant.dynamics import IDX, Controls
 
 INPUT_LAYOUTS = {"wind": WIND, "command": COMMAND, "thrusters": THRUSTERS}
@@ -92,8 +93,8 @@ class PlantNode(LtvNode):
         self.inbox: dict[str, dict[int, tuple]] = {k: {} for k in self.inputs}
         self.latest: dict[str, tuple | None] = {k: None for k in self.inputs}
         for key in self.inputs:
-            self.subscription(key, lambda msg, key=key: self.on_input(key, msg),
-                              expect=0 if key == "status" and not self.wait_status else 1)
+            self.subscription(key, lambda raw, key=key: self.on_input(key, raw),
+                              expect=0 if key == "status" and not self.wait_status else 1, raw=True)
         self.ready_nodes: set[str] = set()
         self.ready_received: dict[str, int] = {}  # announcements received, per role
         self.handshake: dict[str, str] = {}  # role -> 'announced' / 'grace' (an external GNC that did not announce)
@@ -125,9 +126,9 @@ class PlantNode(LtvNode):
         self.ready_nodes.add(msg.data)
         self.ready_received[msg.data] = self.ready_received.get(msg.data, 0) + 1
 
-    def on_input(self, key: str, msg) -> None:
+    def on_input(self, key: str, raw: bytes) -> None:
         try:
-            values = read_array(self.inputs[key], msg, self.ranges.get(key))
+            values = read_array_bytes(self.inputs[key], raw, self.ranges.get(key))
             k = checked_tick(values[STAMP_INDEX], self.base_period, self.inputs[key].name)
         except MalformedMessage as exc:
             self.reject(key, exc)  # answers nothing: the plant keeps waiting for a valid message
@@ -158,14 +159,14 @@ class PlantNode(LtvNode):
         if self.schedule:
             self.fs, self.act = self.schedule.step(self.k, self.fs, out.x[1], self.phase)
             due = self.k % self.n_sens == 0
-            self.pub["faults"].publish(array_message(FAULTS, (
+            self.pub["faults"].publish(array_bytes(FAULTS, (
                 t, 1.0 if due and self.schedule.pose_published(self.act) else 0.0,
                 *self.schedule.values(self.act, t))))
-        self.pub["clock"].publish(clock_message(t))
-        self.pub["truth"].publish(array_message(TRUTH, (
+        self.pub["clock"].publish(clock_bytes(t))
+        self.pub["truth"].publish(array_bytes(TRUTH, (
             t, *out.x, *out.specific_force_body, *out.accel_local, out.thrust_n,
             1.0 if out.landed else 0.0, td.time_s if td is not None else -1.0)))
-        self.pub["truth_pose"].publish(pose_message(t, out.x[0:3], out.x[6:10]))
+        self.pub["truth_pose"].publish(pose_bytes(t, out.x[0:3], out.x[6:10]))
 
     def apply_inputs(self, values: dict) -> None:
         for key, v in values.items():

@@ -18,7 +18,7 @@ import sys
 
 from ltv_nodes.runtime import LOCKSTEP, LtvNode, main_for
 from ltv_msgs_py.contract import COMMAND, STAMP_INDEX, THRUSTERS, TRUTH, MalformedMessage
-from ltv_msgs_py.ros import array_message, checked_tick, read_array
+from ltv_msgs_py.ros import array_bytes, checked_tick, read_array_bytes
 
 
 class RcsNode(LtvNode):
@@ -39,12 +39,12 @@ class RcsNode(LtvNode):
         self.next_truth = 0  # the next truth tick expected
         self.next_command = 0  # the first GNC tick whose command is not consumed yet
         if self.mode == LOCKSTEP:  # truth first: the wait-set executor serves subscriptions in this order
-            self.subscription("truth", self.on_truth)
-        self.subscription("command", self.on_command)
+            self.subscription("truth", self.on_truth, raw=True)
+        self.subscription("command", self.on_command, raw=True)
 
-    def on_command(self, msg) -> None:
+    def on_command(self, raw: bytes) -> None:
         try:
-            v = read_array(COMMAND, msg, self.ranges)
+            v = read_array_bytes(COMMAND, raw, self.ranges)
             value = COMMAND.unpack(v, "roll_cmd")
             k = checked_tick(v[STAMP_INDEX], self.base_period, COMMAND.name)
         except MalformedMessage as exc:
@@ -67,9 +67,9 @@ class RcsNode(LtvNode):
         self.commands[k] = value
         self.drain()
 
-    def on_truth(self, msg) -> None:
+    def on_truth(self, raw: bytes) -> None:
         try:
-            k = checked_tick(read_array(TRUTH, msg)[STAMP_INDEX], self.base_period, TRUTH.name)
+            k = checked_tick(read_array_bytes(TRUTH, raw)[STAMP_INDEX], self.base_period, TRUTH.name)
         except MalformedMessage as exc:
             self.reject("truth", exc)
             return
@@ -96,7 +96,7 @@ class RcsNode(LtvNode):
 
     def step(self, t: float) -> None:
         self.state, out = self.rcs.step(t, self.state, self.roll_cmd)
-        self.pub["thrusters"].publish(array_message(THRUSTERS, (t, *out.thrusters, out.roll_deflection)))
+        self.pub["thrusters"].publish(array_bytes(THRUSTERS, (t, *out.thrusters, out.roll_deflection)))
 
     def on_realtime_tick(self) -> None:
         """Real time: step on the latest roll command, on the RCS's own clock."""

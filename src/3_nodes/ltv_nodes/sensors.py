@@ -16,7 +16,7 @@ import time
 from ltv_nodes.runtime import LOCKSTEP, LtvNode, TimingStats, main_for
 from ltv_msgs_py import contract
 from ltv_msgs_py.contract import FAULTS, TRUTH, WIND, MalformedMessage
-from ltv_msgs_py.ros import array_message, checked_tick, imu_message, pose_message, read_array, tick_of
+from ltv_msgs_py.ros import array_bytes, checked_tick, imu_bytes, pose_bytes, read_array_bytes, tick_of
 from ltv_plant.environment import WindInputs
 from ltv_plant.faults import activity_from_values
 from ltv_plant.sensors import SensorTruth
@@ -44,7 +44,7 @@ class SensorsNode(LtvNode):
         self.pub = {"wind": self.publisher("wind")}
         for key in ("imu", "pose"):
             self.pub[key] = self.publisher(key, expect=len(contract.TOPIC[key].subscribers) - 1 + gnc_reads)
-        self.subscription("truth", self.on_truth)
+        self.subscription("truth", self.on_truth, raw=True)
         self.last_k: int | None = None
         self.published = self.skipped = self.repeated = 0  # sensor ticks
         # faults (ltv_plant.faults): the plant's faults message of the tick says which act
@@ -54,7 +54,7 @@ class SensorsNode(LtvNode):
         self.fault_box: dict[int, tuple] = {}
         self.latest_faults = None
         if self.schedule:
-            self.subscription("faults", self.on_faults)
+            self.subscription("faults", self.on_faults, raw=True)
 
     GNC_READER_WAIT_S = 3.0
     """How long the first sensor tick waits for an external GNC's reader (below the 5 s watchdog)."""
@@ -80,9 +80,9 @@ class SensorsNode(LtvNode):
                 time.sleep(0.002)
         super().wait_for_late_readers(timeout_s)
 
-    def on_truth(self, msg) -> None:
+    def on_truth(self, raw: bytes) -> None:
         try:
-            values = read_array(TRUTH, msg)
+            values = read_array_bytes(TRUTH, raw)
         except MalformedMessage as exc:
             self.reject("truth", exc)
             return
@@ -118,9 +118,9 @@ class SensorsNode(LtvNode):
             self.sample(values)
             self.published += 1
 
-    def on_faults(self, msg) -> None:
+    def on_faults(self, raw: bytes) -> None:
         try:
-            values = read_array(FAULTS, msg)
+            values = read_array_bytes(FAULTS, raw)
         except MalformedMessage as exc:
             self.reject("faults", exc)
             return
@@ -154,11 +154,11 @@ class SensorsNode(LtvNode):
         self.sensor_state, readings = self.sensors.step(t, self.sensor_state, SensorTruth(x[0:3], x[6:10], x[10:13], sf),
                                                         self.rngs["sensors"], self.rngs["faults"], faults=act)
         self.wind_applied = wind_out.velocity_local_mps
-        self.pub["wind"].publish(array_message(WIND, (t, *self.wind_applied, 1.0 if wind_out.turbulence_active else 0.0)))
-        self.pub["imu"].publish(imu_message(t, readings.quaternion, readings.body_rates_radps,
-                                            readings.specific_force_mps2))
+        self.pub["wind"].publish(array_bytes(WIND, (t, *self.wind_applied, 1.0 if wind_out.turbulence_active else 0.0)))
+        self.pub["imu"].publish(imu_bytes(t, readings.quaternion, readings.body_rates_radps,
+                                          readings.specific_force_mps2))
         if readings.position_m is not None:  # None: a position dropout, the tick has no PoseStamped
-            self.pub["pose"].publish(pose_message(t, readings.position_m, readings.quaternion))
+            self.pub["pose"].publish(pose_bytes(t, readings.position_m, readings.quaternion))
 
     def result(self) -> dict:
         out = super().result()
