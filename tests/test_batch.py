@@ -24,6 +24,15 @@ from ltv_plant.ops import ARRAY, SCALAR
 SCEN = Path(__file__).resolve().parents[1] / "scenarios"
 
 
+@pytest.fixture(autouse=True)
+def vectorised(monkeypatch):
+    """Every batch of this file goes through the vectorised loop, however small (the engine flies
+    batches below SCALAR_BELOW members through the scalar loop otherwise: nothing to compare)."""
+    import ltv_engines.batch as batch
+
+    monkeypatch.setattr(batch, "SCALAR_BELOW", 0)
+
+
 def cfg_of(name, **sections):
     return load(SCEN / f"{name}.yaml", sections)
 
@@ -137,3 +146,21 @@ def test_blocks_that_must_be_common_are_checked():
         stack([sa, sb])
     with pytest.raises(StackError, match="kind"):
         stack([sa, sc])
+
+
+def test_small_batches_fly_one_by_one_with_the_same_bits(monkeypatch):
+    """Below SCALAR_BELOW members the scalar loop flies them: the results equal the vectorised loop's."""
+    import ltv_engines.batch as batch
+
+    cfg = cfg_of("case1", mission={"altitude_m": 30.0, "speed_mps": 4.0}, sensors={"enabled": True})
+    seeds = [41, 42]
+    results = {}
+    for threshold in (0, 8):
+        monkeypatch.setattr(batch, "SCALAR_BELOW", threshold)
+        systems, rngs = build_members(cfg, seeds, disperse=True)
+        results[threshold] = fly_batch(systems, rngs, trajectory_every=10)
+    for vec, one in zip(results[0], results[8]):
+        assert vec.plant_state.x == one.plant_state.x and vec.plant_state.t == one.plant_state.t
+        assert vec.plant_state.touchdown == one.plant_state.touchdown
+        assert vec.max_accel_mps2 == one.max_accel_mps2 and vec.final_phase == one.final_phase
+        assert np.array_equal(vec.trajectory, one.trajectory) and vec.error == one.error

@@ -67,7 +67,10 @@ def test_campaign_is_independent_of_the_worker_count(tmp_path):
     assert csv1 == csv2
 
 
-def test_inprocess_engine_gives_the_batch_rows(tmp_path):
+def test_inprocess_engine_gives_the_batch_rows(tmp_path, monkeypatch):
+    import ltv_engines.batch as batch
+
+    monkeypatch.setattr(batch, "SCALAR_BELOW", 0)  # the vectorised loop, even for 3 members
     _, csv_b, _ = campaign(tmp_path, "batch", runs=3, engine="batch")
     _, csv_i, _ = campaign(tmp_path, "inproc", runs=3, engine="inprocess")
     assert csv_b == csv_i

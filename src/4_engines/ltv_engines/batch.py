@@ -199,19 +199,28 @@ def _member_state(ps: PlantState, i: int) -> PlantState:
                       float(ps.fuel_out_time_s[i]), td)
 
 
+SCALAR_BELOW = 8
+"""Batches of fewer members fly one by one through the scalar loop.  A tick of the vectorised loop
+costs about 6-7 ms of numpy call overhead whatever the batch size (plus about 14 us per member),
+a tick of the scalar loop about 0.3-0.7 ms per member: below roughly ten members the scalar loop is
+the faster one.  Both give the same bits (tests/test_batch.py compares them member by member, with
+this threshold set to 0)."""
+
+
 def fly_batch(systems: Sequence[System], rngs: Sequence[dict], trajectory_every: int = 10,
               progress: Callable | None = None) -> list[MemberResult]:
     """Fly the members (``systems[i]`` with generators ``rngs[i]``, from :func:`ltv_assembly.build.build`) at once.
 
     Returns one :class:`MemberResult` per member, in input order.  ``progress(t, active, total)``
-    is called every 250 ticks."""
+    is called every 250 ticks (per member when they fly one by one: fewer than ``SCALAR_BELOW``
+    members, or faults)."""
     n_total = len(systems)
     if n_total == 0:
         return []
     if len(rngs) != n_total:
         raise ValueError("one generator set per member")
-    if any(s.faults for s in systems):
-        return _fly_faulted(systems, rngs, trajectory_every, progress)
+    if n_total < SCALAR_BELOW or any(s.faults for s in systems):
+        return _fly_one_by_one(systems, rngs, trajectory_every, progress)
     system = stack(systems)
     base = system.plant.period_s
     schedule = Schedule.of(system)
@@ -297,9 +306,10 @@ def _attach_trajectories(results, rows, n_total) -> None:
         results[i].trajectory = tr
 
 
-def _fly_faulted(systems, rngs, trajectory_every, progress) -> list[MemberResult]:
-    """Members with faults fly one by one through the scalar loop (:func:`ltv.runner.fly`: the same
-    blocks in the same order, so the same bits); the faults' code paths are scalar only."""
+def _fly_one_by_one(systems, rngs, trajectory_every, progress) -> list[MemberResult]:
+    """Members fly one by one through the scalar loop (:func:`ltv_engines.inprocess.fly`: the same
+    blocks in the same order, so the same bits): small batches, and members with faults (the
+    faults' code paths are scalar only)."""
     from .inprocess import HISTORY_FIELDS, fly
 
     cols = [HISTORY_FIELDS.index(c) for c in TRAJECTORY_FIELDS]
