@@ -305,7 +305,7 @@ def test_run_files_are_readable_by_others(case1_inprocess):
 @pytest.fixture(scope="module")
 def small_campaign(tmp_path_factory):
     out = tmp_path_factory.mktemp("mc") / "case1-mc"
-    proc = ltv("mc", "scenarios/case1.yaml", "--runs", "12", "--seed", "1", "--out", out, "--quiet", timeout=600)
+    proc = ltv("mc", "scenarios/case1.yaml", "--runs", "7", "--seed", "1", "--out", out, "--quiet", timeout=600)
     assert proc.returncode == 0, proc.stderr
     return out, proc
 
@@ -316,9 +316,9 @@ def test_campaign_files_modes_and_small_campaign_warning(small_campaign):
     os.umask(umask)
     for name in ("mc_summary.json", "members.csv", "mc_table.md"):
         assert _mode(out / name) == 0o666 & ~umask, name
-    assert "only 12 landed members" in proc.stdout  # printed with the table ...
-    assert "Warning: only 12 landed members" in (out / "mc_table.md").read_text()  # ... and kept with it
-    assert "uncertain by about 21 %" in proc.stdout  # 1/sqrt(2 * 11)
+    assert "only 7 landed members" in proc.stdout  # printed with the table ...
+    assert "Warning: only 7 landed members" in (out / "mc_table.md").read_text()  # ... and kept with it
+    assert "uncertain by about 29 %" in proc.stdout  # 1/sqrt(2 * 6)
 
 
 def test_report_of_a_campaign_folder(small_campaign):
