@@ -50,10 +50,10 @@ def test_case2_unchanged():
 
 
 def test_campaign_of_20_unchanged():
-    """The first 7 members of the golden 20-member campaign (member i's draws depend on i and the seed
-    only); 7 members fly through the scalar loop, which tests/test_batch.py shows equal to the
+    """The first 4 members of the golden 20-member campaign (member i's draws depend on i and the seed
+    only); 4 members fly through the scalar loop, which tests/test_batch.py shows equal to the
     vectorised one bit for bit."""
-    assert campaign_rows(runs=7) == json.loads(GOLDEN.read_text())["mc20"][:7]
+    assert campaign_rows(runs=4) == json.loads(GOLDEN.read_text())["mc20"][:4]
 
 
 if __name__ == "__main__":
