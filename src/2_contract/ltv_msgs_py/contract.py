@@ -287,6 +287,7 @@ class Topic:
     frame_id: str = ""
     gnc_facing: bool = False
     only_with_faults: bool = False  # published only when the scenario has a ``faults:`` list
+    optional_for_external_gnc: bool = False  # an external GNC need not publish it
 
 
 TOPICS: tuple[Topic, ...] = (
@@ -309,7 +310,7 @@ TOPICS: tuple[Topic, ...] = (
     Topic("command", NAMESPACE + "/gnc/command", MSG_ARRAY, "gnc", ("plant", "rcs", "recorder"), "gnc rate",
           "engine, gimbal and roll commands", COMMAND, gnc_facing=True),
     Topic("status", NAMESPACE + "/gnc/status", MSG_ARRAY, "gnc", ("recorder",), "gnc rate",
-          "phase, references, trim and navigation estimate", STATUS, gnc_facing=True),
+          "phase, references, trim and navigation estimate", STATUS, gnc_facing=True, optional_for_external_gnc=True),
     Topic("thrusters", NAMESPACE + "/rcs/thrusters", MSG_ARRAY, "rcs", ("plant", "recorder"), "rcs rate",
           "RCS thruster on/off states", THRUSTERS),
     Topic("faults", NAMESPACE + "/faults/active", MSG_ARRAY, "plant", ("sensors", "gnc", "recorder"),
@@ -331,6 +332,8 @@ SYNC_TOPICS = tuple(t for t in TOPICS if t.key in ("ready", "end"))
 """The handshake topics: not stamped with simulated time, own QoS (QOS_READY, QOS_END)."""
 DATA_TOPICS = tuple(t for t in TOPICS if t not in SYNC_TOPICS)
 SYNC_QOS = {"ready": QOS_READY, "end": QOS_END}
+ALWAYS_PUBLISHED = frozenset(t.key for t in DATA_TOPICS if not (t.only_with_faults or t.optional_for_external_gnc))
+"""The data topics every run has a writer on, whatever its GNC and scenario."""
 
 TOPIC = {t.key: t for t in TOPICS}
 

@@ -71,7 +71,7 @@ class RecorderNode(LtvNode):
             self.writer.add_channel(topic.name, topic.type, qos_profiles_yaml(q.reliability, q.durability,
                                                                               q.history, q.depth))
             cls = message_class(topic.type)
-            optional = topic.key == "status" and self.gnc_kind != "builtin"  # an external GNC may not send it
+            optional = topic.optional_for_external_gnc and self.gnc_kind != "builtin"
             self.subscription(topic.key, lambda raw, t=topic, c=cls: self.on_raw(t, c, raw),
                               expect=0 if optional else 1, raw=True)
         # the handshake (readiness announcements, end of run), each with its own QoS; its publishers

@@ -33,8 +33,8 @@ from pathlib import Path
 from ltv_msgs_py import contract
 
 QUEUE_DEPTH = 10000
-ALWAYS_PUBLISHED = {"clock", "truth", "truth_pose", "imu", "pose", "wind", "command", "thrusters"}
-"""Topics every run has a writer on (the GNC status, the faults and the end-of-run topics may have none)."""
+ALWAYS_PUBLISHED = contract.ALWAYS_PUBLISHED
+"""Topics every run has a writer on (the GNC status and the faults topic may have none)."""
 
 
 def _node_class():
