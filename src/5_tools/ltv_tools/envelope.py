@@ -543,41 +543,28 @@ def _plot(path: Path, cfg: dict, kind: str, result: dict) -> None:
 
     fig, ax = plt.subplots(figsize=(7, 5))
     rows = result["points"]
+    km = lambda r: (r["max_m"] or 0.0) / 1000.0  # noqa: E731
+    x_of, x_label = (lambda r: r["speed_mps"]), "velocity V [m/s]"  # noqa: E731
     if kind == "altitude":
-        v = [r["speed_mps"] for r in rows]
-        h = [(r["max_m"] or 0.0) / 1000.0 for r in rows]
-        ax.plot(v, h, "-", color="k", lw=1)
+        ax.plot([r["speed_mps"] for r in rows], [km(r) for r in rows], "-", color="k", lw=1)
         ax.set_ylabel("maximum altitude H_max [km]")
         ax.set_title(f"{cfg['name']}: maximum altitude, vertical evolution (Figure 26)", fontsize=9)
         p = result["paper"]
         ax.plot([p["speed_mps"]], [p["peak_m"] / 1000.0], "k*", ms=10, label="paper peak 2.4 km at 21 m/s")
     elif len({r["speed_mps"] for r in rows}) == 1:  # one speed: D_max against H, one point per altitude
-        v0 = rows[0]["speed_mps"]
-        sel = sorted(rows, key=lambda r: r["altitude_m"])
-        ax.plot([r["altitude_m"] / 1000.0 for r in sel], [(r["max_m"] or 0.0) / 1000.0 for r in sel], "-", color="k", lw=1)
-        for r in sel:
-            ax.annotate(f"H = {r['altitude_m']:g} m", (r["altitude_m"] / 1000.0, (r["max_m"] or 0.0) / 1000.0),
-                        xytext=(4, 4), textcoords="offset points", fontsize=7)
+        x_of, x_label = (lambda r: r["altitude_m"] / 1000.0), "altitude H of the horizontal flight [km]"  # noqa: E731
+        rows = sorted(rows, key=lambda r: r["altitude_m"])
+        ax.plot([x_of(r) for r in rows], [km(r) for r in rows], "-", color="k", lw=1)
+        for r in rows:
+            ax.annotate(f"H = {r['altitude_m']:g} m", (x_of(r), km(r)), xytext=(4, 4), textcoords="offset points",
+                        fontsize=7)
         ax.set_ylabel("maximum distance D_max [km]")
-        ax.set_xlabel("altitude H of the horizontal flight [km]")
-        ax.set_title(f"{cfg['name']}: maximum distance at V = {v0:g} m/s against H (cf. Figure 27)", fontsize=9)
-        seen = set()
-        for r in sel:
-            c = _first(r["limiting"])
-            ax.plot([r["altitude_m"] / 1000.0], [(r["max_m"] or 0.0) / 1000.0], "o", color=COLORS[c], ms=5,
-                    label=f"limited by {c}" if c not in seen else None)
-            seen.add(c)
-        ax.grid(True, lw=0.3)
-        ax.legend(fontsize=7)
-        fig.tight_layout()
-        fig.savefig(path, dpi=120)
-        plt.close(fig)
-        return
+        ax.set_title(f"{cfg['name']}: maximum distance at V = {rows[0]['speed_mps']:g} m/s against H "
+                     "(cf. Figure 27)", fontsize=9)
     else:
         for hh in sorted({r["altitude_m"] for r in rows}):
             sel = [r for r in rows if r["altitude_m"] == hh]
-            ax.plot([r["speed_mps"] for r in sel], [(r["max_m"] or 0.0) / 1000.0 for r in sel], "-", lw=1,
-                    label=f"H = {hh / 1000.0:g} km")
+            ax.plot([r["speed_mps"] for r in sel], [km(r) for r in sel], "-", lw=1, label=f"H = {hh / 1000.0:g} km")
         ax.set_ylabel("maximum distance D_max [km]")
         ax.set_title(f"{cfg['name']}: maximum distance, horizontal evolution (Figure 27)", fontsize=9)
         p = result["paper"]
@@ -587,8 +574,8 @@ def _plot(path: Path, cfg: dict, kind: str, result: dict) -> None:
         c = _first(r["limiting"])
         lab = f"limited by {c}" if c not in seen else None
         seen.add(c)
-        ax.plot([r["speed_mps"]], [(r["max_m"] or 0.0) / 1000.0], "o", color=COLORS[c], ms=5, label=lab)
-    ax.set_xlabel("velocity V [m/s]")
+        ax.plot([x_of(r)], [km(r)], "o", color=COLORS[c], ms=5, label=lab)
+    ax.set_xlabel(x_label)
     ax.grid(True, lw=0.3)
     ax.legend(fontsize=7)
     fig.tight_layout()
