@@ -83,10 +83,6 @@ class SensorsNode(LtvNode):
     def on_truth(self, raw: bytes) -> None:
         try:
             values = read_array_bytes(TRUTH, raw)
-        except MalformedMessage as exc:
-            self.reject("truth", exc)
-            return
-        try:
             k = checked_tick(values[STAMP], self.base_period, TRUTH.name)
         except MalformedMessage as exc:
             self.reject("truth", exc)
