@@ -8,16 +8,13 @@ mission:
   kind: vertical
   speed_mps: 10.0
   altitude_m: 400.0
-  # Reference shaping: V_yd slews at 5 m/s^2 between phases, each change started
-  # early enough for its ramp.  The paper's raw steps (set 0 here) fly only the
-  # perfectly symmetric noise-free case: with a 20 m/s velocity error at the apex
-  # the throttle drops to 0 (no TVC authority) and the error leaks into the pitch
-  # command through a_22 of eq. (18) as soon as the attitude is off vertical, so
-  # any sensor noise or disturbance loses the vehicle.
+  # Guidance (mission.guidance, default capability, docs/guidance.md): the V_yd ramps and
+  # the phase changes are planned from what the engine can do at the GNC's mass estimate;
+  # 5 m/s^2 is only an upper bound of the ramps.  `ltv plan` checks the mission first.
   vertical_reference_accel_mps2: 5.0
-  # y_f, not given by the paper: the altitude where the final descent at
-  # V_y4 = 1 m/s begins (the braking ramp from 10 m/s ends there).  5 m gives
-  # T = 88.8 s against the paper's 88.28 s.
-  braking_altitude_m: 5.0
+  # y_f, not given by the paper: the altitude where the final descent at V_y4 = 1 m/s
+  # begins (the planned braking reaches V_y4 there).  2 m gives T = 87.95 s against the
+  # paper's 88.28 s.  The paper's law as printed: scenarios/case1_paper.yaml.
+  braking_altitude_m: 2.0
 sensors:
   enabled: false                  # the nominal flight; the Monte Carlo turns noise on

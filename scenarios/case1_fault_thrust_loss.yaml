@@ -7,7 +7,7 @@ mission:
   speed_mps: 10.0
   altitude_m: 400.0
   vertical_reference_accel_mps2: 5.0
-  braking_altitude_m: 5.0
+  braking_altitude_m: 2.0
 sensors:
   enabled: false
 faults:

@@ -7,8 +7,8 @@ mission:
   speed_mps: 7.0
   altitude_m: 300.0
   distance_m: 1000.0
-  braking_altitude_m: 13.0
-  vertical_reference_accel_mps2: 1.0     # reference shaping, MODEL_NOTES
+  braking_altitude_m: 2.0
+  vertical_reference_accel_mps2: 1.0     # upper bound of the planned V_yd ramps
   horizontal_reference_accel_mps2: 1.0
 sensors:
   enabled: false

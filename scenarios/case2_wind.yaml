@@ -6,7 +6,7 @@ mission:
   speed_mps: 7.0
   altitude_m: 300.0
   distance_m: 1000.0
-  braking_altitude_m: 13.0
+  braking_altitude_m: 2.0
   vertical_reference_accel_mps2: 1.0
   horizontal_reference_accel_mps2: 1.0
 environment:

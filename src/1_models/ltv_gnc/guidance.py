@@ -6,11 +6,7 @@ BRAKING to V_y4; TOUCHDOWN once on the ground.
 
 Three modes (``Mission.guidance``); the law (17)-(21) and the gains are the same in all:
 
-* ``shaped`` (the default): each V_yd is slewed toward its phase target at
-  ``vertical_reference_accel_mps2`` (0: a raw step), each phase change started early enough for
-  its ramp to end at the switching point, braking from y_f plus the ramp length.  Fixed ramps:
-  a heavy vehicle early in a short flight may not follow them (issue 10).
-* ``capability`` (opt-in until the mission grid of issue 10 is proven): the references and the phase switching are planned from
+* ``capability`` (the default): the references and the phase switching are planned from
   what the vehicle can do at the GNC's own mass estimate (:func:`ramp_limits`): V_yd ramps at
   most 70 % of the excess thrust acceleration up and 0.5 g down (thrust kept at half the weight
   for attitude authority), the planned V_yd filtered with the throttle lag tau_T so the
@@ -21,6 +17,10 @@ Three modes (``Mission.guidance``); the law (17)-(21) and the gains are the same
   ``horizontal_reference_accel_mps2`` are upper bounds of the ramps.
 * ``paper``: the law as printed -- raw V_yd steps (+V, -V at y_d, -V_y4 at y_f), the
   horizontal V_xd still ramped (the raw horizontal step does not settle with a +-10 deg gimbal).
+* ``shaped`` (the guidance of the first sessions, kept for comparison): each V_yd is slewed toward
+  its phase target at ``vertical_reference_accel_mps2`` (0: a raw step), each phase change started
+  early enough for its ramp to end at the switching point, braking from y_f plus the ramp length.
+  Fixed ramps: a heavy vehicle early in a short flight may not follow them (issue 10).
 
 The law has no integrators, so saturation of the actuators needs no anti-windup; the
 commands are clamped to the actuator ranges before they are sent (except the throttle with
@@ -60,7 +60,7 @@ class Mission:
     altitude_m: float = 400.0  # y_d
     distance_m: float = 0.0  # x_d (horizontal only)
     lateral_target_m: float = 0.0  # z_d
-    braking_altitude_m: float = 13.0  # y_f: where the final descent at V_y4 begins (not given by the paper)
+    braking_altitude_m: float = 2.0  # y_f: where the final descent at V_y4 begins (not given by the paper)
     braking_speed_mps: float = 1.0  # V_y4
     vertical_reference_accel_mps2: float = 0.0  # capability mode: upper bound of the V_yd ramps (0: none); paper mode: unused
     horizontal_reference_accel_mps2: float = 1.0
@@ -68,7 +68,7 @@ class Mission:
     position_reference_speed_mps: float = 0.5  # top speed of the x reference toward x_d after the stop
     position_reference_accel_mps2: float = 0.05  # its acceleration limit (no velocity-reference step)
     settle_speed_mps: float = 0.05  # after the stop over x_d, descend once |V_x| is below this
-    guidance: str = "shaped"  # 'shaped' (fixed-slew ramps), 'capability' (planned from the vehicle) or 'paper'
+    guidance: str = "capability"  # 'shaped' (fixed-slew ramps), 'capability' (planned from the vehicle) or 'paper'
     thrust_margin: float = 0.7  # share of the excess thrust T0/m - g a planned upward ramp may use
     min_thrust_ratio: float = 0.5  # thrust kept >= this x weight while a ramp accelerates downward
     propellant_reserve_kg: float = 2.0  # the planner's reserve (ltv_gnc.planner); not used in flight
@@ -145,6 +145,12 @@ ASCENT, HORIZONTAL, DESCENT, BRAKING, TOUCHDOWN = (int(p) for p in Phase)
 A_FLOOR_MPS2 = 0.05
 """Smallest ramp acceleration the capability plan uses (a vehicle that cannot hover gets this, and the
 planner refuses its mission: :mod:`ltv_gnc.planner`)."""
+
+HORIZONTAL_LAG_S = 0.6
+"""How late V_x follows V_xd [s]: V_x is steered through the attitude (u_x of (21) tilts the vehicle,
+the tilt tilts the thrust), whose closed loop answers a 1 m/s^2 V_xd ramp about 0.6 s late in the
+full model (case 2, 7 m/s).  The capability guidance starts the stop over x_d V_xd tau_x earlier
+(the vehicle is that far behind its reference); the planner models V_x as this first-order lag."""
 
 
 def ramp_limits(model: PlantModel, ms: Mission, mass, ops=SCALAR):
@@ -254,10 +260,11 @@ class Guidance:
         lead_a = where(r > 0.0, r * r / (2.0 * a_dn), 0.0) + ops.maximum(st.vyd, 0.0) * tau
         go_a = land(phase == ASCENT, y >= ms.altitude_m - lead_a)
         y_ref = where(go_a, ms.altitude_m - lead_a, st.y_ref)
-        # HORIZONTAL: stop over x_d (V_xd -> 0 at a_h), then DESCENT once settled.
+        # HORIZONTAL: stop over x_d (V_xd -> 0 at a_h, started V_xd^2 / (2 a_h) + V_xd tau_x before it:
+        # the vehicle is V_xd tau_x behind its reference), then DESCENT once settled.
         in_h = phase == HORIZONTAL
-        stopping = ops.lor(stopping, land(in_h, land(lnot(stopping),
-                                                     x >= ms.distance_m - st.vxd * st.vxd / (2.0 * a_h))))
+        lead_h = st.vxd * st.vxd / (2.0 * a_h) + st.vxd * HORIZONTAL_LAG_S
+        stopping = ops.lor(stopping, land(in_h, land(lnot(stopping), x >= ms.distance_m - lead_h)))
         go_h = land(in_h, land(stopping, land(st.vxd <= 0.0, ops.fabs(vel[0]) <= ms.settle_speed_mps)))
         x_ref, vx_ref = where(go_h, x, st.x_ref), where(go_h, vel[0], st.vx_ref)
         # DESCENT -> BRAKING once the reference meets the braking profile below V; BRAKING -> TOUCHDOWN.

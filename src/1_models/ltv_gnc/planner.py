@@ -42,10 +42,9 @@ from ltv_plant.atmosphere import density_viscosity
 from ltv_plant.constants import G0
 from ltv_plant.ops import SCALAR
 
-from .guidance import ASCENT, BRAKING, DESCENT, HORIZONTAL, TOUCHDOWN, Guidance, Phase
+from .guidance import ASCENT, BRAKING, DESCENT, HORIZONTAL, HORIZONTAL_LAG_S, TOUCHDOWN, Guidance, Phase
 
 A_MAX_MPS2 = 30.0  # section 6.1: maximum acceleration during a manoeuvre
-HORIZONTAL_LAG_S = 0.6  # V_x behind V_xd (attitude loop), see the module docstring
 HORIZON_S = 5000.0  # the planner flies until touchdown or burnout (70 kg last < 500 s at any throttle that flies)
 LIMITS = ("lift-off thrust", "propellant", "touchdown speed", "acceleration")
 """What a refusal can name.  ``run.timeout_s`` is not one of them: a run may be cut short on purpose;

@@ -1,7 +1,7 @@
 """The mission planner (:mod:`ltv_gnc.planner`) on a scenario, and the check every flying command makes.
 
 ``ltv run``, ``ltv mc`` and ``ltv envelope`` call :func:`check` before anything flies; with
-``mission.guidance: capability`` a mission the planner refuses raises :class:`MissionRefused` (a :class:`ScenarioError`: exit 2, the message
+``mission.guidance: capability`` (the default) a mission the planner refuses raises :class:`MissionRefused` (a :class:`ScenarioError`: exit 2, the message
 names the limiting quantity, no run folder), unless ``force`` is given.
 """
 from __future__ import annotations
@@ -27,8 +27,8 @@ def plan(cfg: dict) -> Plan:
 def check(cfg: dict, force: bool = False) -> Plan | None:
     """Plan ``cfg``; raise :class:`MissionRefused` if it is beyond the vehicle and ``force`` is false.
 
-    Only missions flown with ``mission.guidance: capability`` are planned and gated: the planner
-    models that guidance; the default ``shaped`` guidance and ``paper`` mode fly unchecked (None)."""
+    Only missions flown with ``mission.guidance: capability`` (the default) are planned and gated: the
+    planner models that guidance; ``shaped`` and ``paper`` mode fly unchecked (None)."""
     if cfg["mission"].get("guidance") != "capability":
         return None
     p = plan(cfg)

@@ -139,7 +139,7 @@ SCHEMA: dict[str, dict[str, Field]] = {
         "altitude_m": F(400.0, 5.0, 5000.0, "m", "y_d"),
         "distance_m": F(0.0, 0.0, 10000.0, "m", "x_d (horizontal scenario)"),
         "lateral_target_m": F(0.0, -1000.0, 1000.0, "m", "z_d"),
-        "braking_altitude_m": F(5.0, 0.5, 500.0, "m", "y_f: where the final descent at V_y4 begins (not in the paper; "
+        "braking_altitude_m": F(2.0, 0.5, 500.0, "m", "y_f: where the final descent at V_y4 begins (not in the paper; "
                                 "capability guidance brakes so as to reach V_y4 there, paper mode steps to V_y4 there)"),
         "braking_speed_mps": F(1.0, 0.1, 5.0, "m/s", "V_y4"),
         "vertical_reference_accel_mps2": F(5.0, 0.0, 30.0, "m/s^2", "upper bound of the V_yd ramps (capability "
@@ -148,7 +148,7 @@ SCHEMA: dict[str, dict[str, Field]] = {
         "position_reference_speed_mps": F(0.5, 0.01, 10.0, "m/s", "top speed of the x reference to x_d"),
         "position_reference_accel_mps2": F(0.05, 0.001, 10.0, "m/s^2", "acceleration limit of the x reference"),
         "settle_speed_mps": F(0.05, 0.001, 5.0, "m/s", "|V_x| below which the descent starts after the stop"),
-        "guidance": S("shaped", ("shaped", "capability", "paper"),
+        "guidance": S("capability", ("capability", "shaped", "paper"),
                       "shaped: V_yd ramps at vertical_reference_accel_mps2 (0: raw steps); capability: ramps and "
                       "phase changes planned from what the vehicle can do at the GNC's mass estimate, checked by "
                       "the planner before flying (ltv plan); paper: the law as printed, raw V_yd steps, braking "

@@ -63,7 +63,7 @@ class Mission:
 
 
 CAPABILITY = {"guidance": "capability"}
-"""The grid flies the capability guidance (the planner's model); the default guidance is ``shaped``."""
+"""The grid flies the capability guidance (the default, and the planner's model), said explicitly."""
 
 
 def configs(missions: list[Mission], seeds) -> list[tuple[dict, int]]:
