@@ -168,7 +168,10 @@ def test_readiness_and_end_are_recorded_and_counted(flights):
     plant = json.loads((run_dir / "node-plant.json").read_text())
     own = json.loads((run_dir / "c_gnc.json").read_text())
     assert own["ready_announcements"] >= 1
-    assert plant["ready_received"]["gnc"] == ready.count("gnc") == own["ready_announcements"]
+    # every announcement reached the plant; the recorder holds those made after its reader matched the
+    # GNC's writer (the ready topic is volatile: the first ones may precede the recorder's discovery)
+    assert plant["ready_received"]["gnc"] == own["ready_announcements"]
+    assert 1 <= ready.count("gnc") <= own["ready_announcements"]
     assert "ready_announcements" not in plant  # the plant announces nothing
     s = summary(run_dir)
     assert s["handshake"]["gnc"] == "announced"

@@ -18,7 +18,7 @@ from ltv_tools.junit import TestCase, TestSuite, write_junit
 
 ROOT = Path(__file__).resolve().parents[1]
 CASE1 = str(ROOT / "scenarios" / "case1.yaml")
-CRASH = ["--set", "mission.altitude_m=30"]  # the built-in GNC crashes this short hop (fast, ~11 s simulated)
+CRASH = ["--set", "mission.guidance=shaped", "--set", "mission.altitude_m=30"]  # the fixed-ramp guidance crashes this short hop (issue 10; ~11 s simulated)
 
 
 # -- parsing --------------------------------------------------------------------

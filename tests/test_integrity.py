@@ -156,7 +156,8 @@ def test_watchdog_fires_on_invalid_commands_and_the_gate_fails(tmp_path):
 def test_campaign_with_a_crashed_member_fails_its_gates(tmp_path):
     junit = tmp_path / "mc.xml"
     args = ["mc", CASE1, "--runs", "2", "--engine", "batch", "--no-plots", "--quiet", "--set",
-            "mission.altitude_m=20", "--set", "run.crash_speed_mps=0.5", "--junit", junit]
+            "mission.altitude_m=20", "--set", "run.crash_speed_mps=0.5", "--junit", junit,
+            "--force"]  # the planner refuses a 0.5 m/s crash limit (it predicts 1 m/s): fly it anyway
     p = ltv(*args, "--out", tmp_path / "mc", "--assert", "X.std<=1000")
     assert p.returncode == 1, p.stdout + p.stderr
     assert "did not land" in p.stdout and "did not land" in junit.read_text()

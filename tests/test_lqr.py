@@ -127,7 +127,7 @@ GAINS_K8_NE_K10 = Gains(k8=0.7, k10=0.3)  # distinct, to tell k8 from k10
 def test_flown_law_is_table_9_and_11(p):
     """(65), (69) and Tables 9, 11 (with k5, missing from the printed Table 11) are the law as flown."""
     pt = trimmed(p)
-    ms = Mission(kind="vertical", speed_mps=abs(pt.vy), altitude_m=400.0)
+    ms = Mission(kind="vertical", speed_mps=abs(pt.vy), altitude_m=400.0, guidance="paper")  # fixed references
     phase = Phase.ASCENT if pt.vy > 0 else Phase.DESCENT
     j = _law_jacobian(pt, phase, L.VERTICAL_STATES, ms, GAINS_K8_NE_K10)
     assert np.allclose(j[:2], Q.structured_gain_matrix("vertical", GAINS_K8_NE_K10, pt), atol=1e-6)
@@ -141,7 +141,7 @@ def test_flown_law_is_table_10_corrected():
     """Horizontal: the law (21) as flown has k10 (not the k8 of (62), (67) throttle row, (68)) for the altitude,
     and no Delta q3 term in the throttle (the printed k_T^q3 of (67)-(68))."""
     pt = trimmed((7.0, 0.0, 300.0, 65.0))
-    ms = Mission(kind="horizontal", speed_mps=7.0, altitude_m=300.0, distance_m=1000.0)
+    ms = Mission(kind="horizontal", speed_mps=7.0, altitude_m=300.0, distance_m=1000.0, guidance="paper")
     j = _law_jacobian(pt, Phase.HORIZONTAL, L.HORIZONTAL_STATES, ms, GAINS_K8_NE_K10, x0=500.0)
     k_flown = Q.structured_gain_matrix("horizontal", GAINS_K8_NE_K10, pt)
     assert np.allclose(j[:2], k_flown, atol=1e-5)

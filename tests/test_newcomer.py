@@ -238,7 +238,9 @@ def test_ctrl_c_says_interrupted_with_the_time(tmp_path):
     out = tmp_path / "r"
     proc = subprocess.Popen([*LTV, "run", "scenarios/case2.yaml", "--engine", "inprocess", "--out", str(out)],
                             cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    first = proc.stderr.readline()  # the first progress line: the flight is under way
+    first = proc.stderr.readline()  # the plan's verdict, then the first progress line: the flight is under way
+    while first.startswith("plan"):
+        first = proc.stderr.readline()
     assert "t=" in first, first
     time.sleep(0.3)
     proc.send_signal(signal.SIGINT)
