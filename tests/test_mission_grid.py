@@ -29,6 +29,17 @@ CI_GRID = [
 ]
 
 
+QUICK_GRID = [  # short flights: seconds of computing each
+    ("case1", {"altitude_m": 10.0, "speed_mps": 30.0}),  # heavy and fast: braking from 30 m/s within 10 m
+    ("case1", {"altitude_m": 25.0, "speed_mps": 6.0}),
+    ("case2", {"altitude_m": 20.0, "distance_m": 50.0, "speed_mps": 18.0}),  # the stop over x_d from low and fast
+    # a vehicle with a small tank: 10 kg does not last 120 m up and down at 10 m/s (refused: propellant)
+    ("case1", {"altitude_m": 120.0, "speed_mps": 10.0}, {"vehicle": {"propellant_kg": 10.0}}),
+    # and 20 kg does last 60 m at 10 m/s (admitted)
+    ("case1", {"altitude_m": 60.0, "speed_mps": 10.0}, {"vehicle": {"propellant_kg": 20.0}}),
+]
+
+
 def _check(missions):
     v = mg.verdicts(missions)
     assert v["admitted"] > 0 and v["refused"] > 0
@@ -40,7 +51,17 @@ def _check(missions):
     return v
 
 
-@pytest.mark.slow  # 27 batch flights with noise: minutes; never completed on the loaded machine of this session
+def test_quick_mission_grid():
+    """The CI version: five short missions, two seeds, the same acceptance (a vehicle with a small tank
+    gives a refused mission that fails fast)."""
+    missions = mg.plan_and_fly(QUICK_GRID, seeds=(0, 1))
+    v = _check(missions)
+    assert [m.admitted for m in missions] == [True, True, True, False, True], v
+    assert missions[3].plan.limiting == "propellant"
+    assert all(s["status"] == "fuel_exhausted" for s in missions[3].members), missions[3].members
+
+
+@pytest.mark.slow  # 27 batch flights with noise: about 5 minutes
 def test_mission_grid_cross_section():
     _check(mg.plan_and_fly(CI_GRID, seeds=(0, 1, 2)))
 

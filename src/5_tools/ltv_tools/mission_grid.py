@@ -43,8 +43,15 @@ def full_grid() -> list[tuple[str, dict]]:
 class Mission:
     scenario: str
     mission: dict
+    extra: dict = field(default_factory=dict)  # other scenario overrides, e.g. {"vehicle": {"propellant_kg": 10}}
     plan: object = None
     members: list = field(default_factory=list)  # run summaries
+
+    def overrides(self, sensors: bool) -> dict:
+        out = {**self.extra, "mission": {**CAPABILITY, **self.mission}}
+        if sensors:
+            out["sensors"] = {"enabled": True}
+        return out
 
     @property
     def admitted(self) -> bool:
@@ -55,11 +62,11 @@ class Mission:
         return (s["status"] == "landed" and td is not None and td["speed_mps"] <= V_TOUCHDOWN_MAX
                 and s["landing_error_m"] <= LANDING_RADIUS_M and s["max_accel_mps2"] <= A_MAX)
 
-    def member_failed_or_short(self, s: dict, propellant_kg: float) -> bool:
+    def member_failed_or_short(self, s: dict) -> bool:
         """A refused mission's member: failed, or landed with less than the reserve left."""
         if not self.member_ok(s):
             return True
-        return propellant_kg - s["fuel_used_kg"] < self.plan.reserve_kg
+        return self.plan.propellant_available_kg - s["fuel_used_kg"] < self.plan.reserve_kg
 
 
 CAPABILITY = {"guidance": "capability"}
@@ -71,7 +78,7 @@ def configs(missions: list[Mission], seeds) -> list[tuple[dict, int]]:
 
     out = []
     for m in missions:
-        cfg = load(ROOT / "scenarios" / f"{m.scenario}.yaml", {"mission": {**CAPABILITY, **m.mission}, "sensors": {"enabled": True}})
+        cfg = load(ROOT / "scenarios" / f"{m.scenario}.yaml", m.overrides(sensors=True))
         out += [(cfg, s) for s in seeds]
     return out
 
@@ -83,12 +90,14 @@ def plan_and_fly(grid: list[tuple[str, dict]], seeds=(0, 1, 2), chunk: int = 128
     from ltv_assembly.scenario import load
     from ltv_engines.summary import summarise
 
-    missions = [Mission(sc, dict(m)) for sc, m in grid]
+    missions = [Mission(entry[0], dict(entry[1]), dict(entry[2]) if len(entry) > 2 else {}) for entry in grid]
     for m in missions:
-        m.plan = plan(load(ROOT / "scenarios" / f"{m.scenario}.yaml", {"mission": {**CAPABILITY, **m.mission}}))
+        m.plan = plan(load(ROOT / "scenarios" / f"{m.scenario}.yaml", m.overrides(sensors=False)))
     t0 = time.perf_counter()
-    for kind in ("case1", "case2"):
-        group = [m for m in missions if m.scenario == kind]
+    # one batch per scenario and set of other overrides (a batch varies only the mission's numbers)
+    kinds = list(dict.fromkeys((m.scenario, json.dumps(m.extra, sort_keys=True)) for m in missions))
+    for kind, extra in kinds:
+        group = [m for m in missions if (m.scenario, json.dumps(m.extra, sort_keys=True)) == (kind, extra)]
         jobs = [(m, cfg, s) for m, (cfg, s) in zip([m for m in group for _ in seeds], configs(group, seeds))]
         for a in range(0, len(jobs), chunk):
             part = jobs[a:a + chunk]
@@ -105,12 +114,12 @@ def plan_and_fly(grid: list[tuple[str, dict]], seeds=(0, 1, 2), chunk: int = 128
     return missions
 
 
-def verdicts(missions: list[Mission], propellant_kg: float = 70.0) -> dict:
+def verdicts(missions: list[Mission]) -> dict:
     """The acceptance of the module docstring, as counts and lists of the offending missions."""
     admitted = [m for m in missions if m.admitted]
     refused = [m for m in missions if not m.admitted]
     bad_admitted = [m for m in admitted if not all(m.member_ok(s) for s in m.members)]
-    false_refusals = [m for m in refused if not all(m.member_failed_or_short(s, propellant_kg) for s in m.members)]
+    false_refusals = [m for m in refused if not all(m.member_failed_or_short(s) for s in m.members)]
     speeds = [s["touchdown"]["speed_mps"] for m in admitted for s in m.members if s["touchdown"]]
     plan_errors = []
     for m in admitted:

@@ -27,8 +27,13 @@ Outputs in the campaign folder: ``members.csv`` (and ``members.parquet``), one r
 per member -- members that did not land are kept with their status, never dropped --
 ``mc_summary.json`` (statistics over the landed members: mean and sample standard
 deviation, ddof = 1, of T, V, X, Z; the failure count), ``mc_table.md`` (Table 13/14
-layout, beside the paper's numbers), ``trajectories.npz`` (decimated t, x, y, z per
-member) and the trajectory-beam figures of Figures 30-35.
+layout, beside the paper's numbers), ``trajectories.npz`` (decimated t, x, y, z of the
+first ``BEAM_MEMBERS`` members) and the trajectory-beam figures of Figures 30-35.
+
+Memory stays bounded whatever ``runs`` is (:class:`MemberStream`): each finished chunk is
+written to disk at once (its rows as CSV and Parquet parts, merged in member order at the end,
+chunk by chunk); the campaign keeps only the columns its statistics need (a few numbers per
+member) and the trajectories of the first ``BEAM_MEMBERS`` members.
 """
 from __future__ import annotations
 
@@ -53,6 +58,7 @@ MAX_RUNS = SEED_STRIDE
 MAX_CAMPAIGN_SEED = (2 ** 63 - 1 - (SEED_STRIDE - 1)) // SEED_STRIDE
 ENGINES = ("batch", "inprocess", "ros")
 TRAJECTORY_EVERY = 10  # ticks between trajectory samples (0.2 s at 50 Hz)
+BEAM_MEMBERS = 500  # trajectories kept (trajectories.npz, the beam figures): the first 500 members
 PROGRESS_TOPIC = "ltv-mc-progress"
 
 ROW_FIELDS = (
@@ -314,6 +320,97 @@ class Progress:
 
 # ----------------------------------------------------------------------------- the campaign
 
+class MemberStream:
+    """The members of a campaign written to disk as their chunks finish; memory bounded whatever ``runs``.
+
+    :meth:`add` writes a finished chunk's rows to a CSV part and a Parquet part under
+    ``out_dir/.members-parts/`` (named by the chunk's first member), keeps the member's
+    :data:`STAT_COLUMNS` (a few numbers each) and, for the first :data:`BEAM_MEMBERS`
+    members, the row and the trajectory.  :meth:`finish` merges the parts in member order
+    into ``members.csv`` and ``members.parquet`` (one Parquet row group per part; one part in
+    memory at a time), removes the parts and returns the columns sorted by member.  The merged
+    files are byte for byte those of the rows written at once, whatever order the chunks
+    finished in (Dask), so a campaign's files depend on neither the workers nor the batch size."""
+
+    def __init__(self, out_dir: Path, runs: int, beam_members: int | None = None):
+        self.out_dir, self.runs = Path(out_dir), runs
+        self.beam_members = BEAM_MEMBERS if beam_members is None else beam_members
+        self.parts = self.out_dir / ".members-parts"
+        self.parts.mkdir(parents=True, exist_ok=True)
+        self._columns: list[dict[str, np.ndarray]] = []
+        self._beams: dict[int, tuple[dict, np.ndarray]] = {}
+        self.beam_rows: list[dict] = []
+        self.beam_trajectories: list[np.ndarray] = []
+        try:
+            import pyarrow  # noqa: F401
+
+            self.parquet = True
+        except ImportError:
+            self.parquet = False
+
+    @staticmethod
+    def _schema():
+        import pyarrow as pa
+
+        types = {"member": pa.int64(), "seed": pa.int64(), "status": pa.string(), "faults": pa.string()}
+        return pa.schema([(k, types.get(k, pa.float64())) for k in ROW_FIELDS])
+
+    def add(self, part: Sequence[tuple[dict, np.ndarray]]) -> None:
+        if not part:
+            return
+        part = sorted(part, key=lambda rt: rt[0]["member"])
+        rows = [r for r, _ in part]
+        first = rows[0]["member"]
+        body = rows_csv(rows).split("\n", 1)[1]  # without the header: the merge writes it once
+        (self.parts / f"part-{first:07d}.csv").write_text(body)
+        if self.parquet:
+            import pyarrow as pa
+            import pyarrow.parquet as pq
+
+            table = pa.table({k: [r.get(k, "" if k == "faults" else None) for r in rows] for k in ROW_FIELDS},
+                             schema=self._schema())
+            pq.write_table(table, self.parts / f"part-{first:07d}.parquet")
+        self._columns.append(columns_of(rows))
+        for row, traj in part:
+            if row["member"] < self.beam_members:
+                self._beams[row["member"]] = (row, traj)
+
+    def finish(self) -> dict[str, np.ndarray]:
+        """Merge the parts into members.csv / members.parquet; return the columns sorted by member."""
+        firsts = sorted(int(p.stem.split("-")[1]) for p in self.parts.glob("part-*.csv"))
+        tmp_csv = self.out_dir / "members.csv.partial"
+        with open(tmp_csv, "w", newline="") as fh:
+            fh.write(",".join(ROW_FIELDS) + "\n")
+            for f in firsts:
+                fh.write((self.parts / f"part-{f:07d}.csv").read_text())
+        if self.parquet:
+            import pyarrow.parquet as pq
+
+            tmp_pq = self.out_dir / "members.parquet.partial"
+            with pq.ParquetWriter(tmp_pq, self._schema()) as writer:
+                for f in firsts:
+                    writer.write_table(pq.read_table(self.parts / f"part-{f:07d}.parquet"))
+            tmp_pq.replace(self.out_dir / "members.parquet")
+        tmp_csv.replace(self.out_dir / "members.csv")
+        shutil.rmtree(self.parts, ignore_errors=True)
+        if self._columns:
+            cols = {k: np.concatenate([c[k] for c in self._columns]) for k in self._columns[0]}
+        else:
+            cols = columns_of([])
+        order = np.argsort(cols["member"], kind="stable")
+        cols = {k: v[order] for k, v in cols.items()}
+        beams = [self._beams[m] for m in sorted(self._beams)]
+        self.beam_rows = [r for r, _ in beams]
+        self.beam_trajectories = [t for _, t in beams]
+        return cols
+
+    def discard(self) -> None:
+        """An interrupted campaign: remove the parts and any half-merged file."""
+        shutil.rmtree(self.parts, ignore_errors=True)
+        for name in ("members.csv.partial", "members.parquet.partial"):
+            (self.out_dir / name).unlink(missing_ok=True)
+
+
 def chunks_of(runs: int, batch_size: int) -> list[list[int]]:
     return [list(range(a, min(a + batch_size, runs))) for a in range(0, runs, batch_size)]
 
@@ -362,21 +459,25 @@ def run_campaign(cfg: dict, runs: int, seed: int, out_dir: str | Path, engine: s
     created = not out_dir.exists()
     t0 = time.perf_counter()
     bar = Progress(runs, f"mc {cfg['name']}", enabled=progress)
+    stream = None
     try:
         out_dir.mkdir(parents=True, exist_ok=True)
-        results: dict[int, tuple[dict, np.ndarray]] = {}
+        stream = MemberStream(out_dir, runs)
         if engine == "ros":
-            _run_ros(ccfg, seed, runs, out_dir, workers, results, bar)
+            _run_ros(ccfg, seed, runs, out_dir, workers, stream, bar)
         elif client is None:
             for cid, members in enumerate(chunks_of(runs, batch_size)):
                 part = fly_chunk(ccfg, seed, members, engine, trajectory_every,
                                  progress=lambda c, t: bar.chunk_time(c, t), chunk_id=cid)
                 bar.chunk_time(cid, None)
-                _collect(results, part, bar)
+                _collect(stream, part, bar)
         else:
-            _run_dask(client, ccfg, seed, runs, batch_size, engine, trajectory_every, results, bar)
+            _run_dask(client, ccfg, seed, runs, batch_size, engine, trajectory_every, stream, bar)
+        columns = stream.finish()
     except BaseException:
         bar.close()
+        if stream is not None:
+            stream.discard()
         if created and out_dir.exists():
             shutil.rmtree(out_dir, ignore_errors=True)  # an interrupted campaign leaves no half folder
         raise
@@ -387,23 +488,21 @@ def run_campaign(cfg: dict, runs: int, seed: int, out_dir: str | Path, engine: s
             cluster.close()
     bar.close()
     wall = time.perf_counter() - t0
-    rows = [results[i][0] for i in range(runs)]
-    trajectories = [results[i][1] for i in range(runs)]
-    summary = summarise_campaign(cfg, rows, seed=seed, engine=engine, workers=workers, batch_size=batch_size,
-                                 scheduler=scheduler, wall_time_s=wall)
-    write_campaign(out_dir, cfg, summary, rows, trajectories, plots=plots)
+    summary = summarise_columns(cfg, columns, seed=seed, engine=engine, workers=workers, batch_size=batch_size,
+                                scheduler=scheduler, wall_time_s=wall)
+    summary["rows_parquet"] = "members.parquet" if stream.parquet else None
+    write_campaign_files(out_dir, cfg, summary, columns, stream.beam_rows, stream.beam_trajectories, plots=plots)
     if print_table:
         print(table_text(summary))
     return summary
 
 
-def _collect(results: dict, part, bar: Progress) -> None:
-    for row, traj in part:
-        results[row["member"]] = (row, traj)
+def _collect(stream: "MemberStream", part, bar: Progress) -> None:
+    stream.add(part)
     bar.member_done([r for r, _ in part])
 
 
-def _run_dask(client, cfg, seed, runs, batch_size, engine, trajectory_every, results, bar) -> None:
+def _run_dask(client, cfg, seed, runs, batch_size, engine, trajectory_every, stream, bar) -> None:
     from distributed import as_completed as dask_as_completed
 
     def on_event(event):
@@ -425,14 +524,14 @@ def _run_dask(client, cfg, seed, runs, batch_size, engine, trajectory_every, res
     for fut in dask_as_completed(list(futures)):
         part = fut.result()
         bar.chunk_time(futures[fut], None)
-        _collect(results, part, bar)
+        _collect(stream, part, bar)
     try:
         client.unsubscribe_topic(PROGRESS_TOPIC)
     except Exception:
         pass
 
 
-def _run_ros(cfg, seed, runs, out_dir, workers, results, bar) -> None:
+def _run_ros(cfg, seed, runs, out_dir, workers, stream, bar) -> None:
     ros_dir = out_dir / "ros"
 
     def one(i):
@@ -445,8 +544,7 @@ def _run_ros(cfg, seed, runs, out_dir, workers, results, bar) -> None:
             i = futures[fut]
             row = fut.result()
             traj = _ros_trajectory(ros_dir / f"member-{i:06d}" / "run.mcap")
-            results[i] = (row, traj)
-            bar.member_done([row])
+            _collect(stream, [(row, traj)], bar)
 
 
 def _ros_trajectory(path: Path) -> np.ndarray:
@@ -478,33 +576,59 @@ def _stats(values: Sequence[float]) -> dict:
             "min": float(v.min()), "max": float(v.max()), "n": int(v.size)}
 
 
+STAT_COLUMNS = ("T_s", "V_mps", "X_m", "Z_m", "landing_error_m", "max_accel_mps2")
+"""The numeric columns of the members the statistics and the touchdown figures need."""
+
+
+def columns_of(rows: Sequence[dict]) -> dict[str, np.ndarray]:
+    """The member, seed, status and :data:`STAT_COLUMNS` of ``rows`` as arrays (None -> NaN), in row order."""
+    out: dict[str, np.ndarray] = {
+        "member": np.array([r["member"] for r in rows], dtype=np.int64),
+        "seed": np.array([r["seed"] for r in rows], dtype=np.int64),
+        "status": np.array([r["status"] for r in rows], dtype=object),
+    }
+    for k in STAT_COLUMNS:
+        out[k] = np.array([math.nan if r.get(k) is None else r[k] for r in rows], dtype=float)
+    return out
+
+
 def summarise_campaign(cfg: dict, rows: Sequence[dict], seed: int, engine: str, workers: int | None = None,
                        batch_size: int | None = None, scheduler: str | None = None,
                        wall_time_s: float | None = None) -> dict:
-    landed = [r for r in rows if r["status"] == "landed"]
+    """The ``mc_summary.json`` content of a campaign's rows (see :func:`summarise_columns`)."""
+    return summarise_columns(cfg, columns_of(rows), seed, engine, workers, batch_size, scheduler, wall_time_s)
+
+
+def summarise_columns(cfg: dict, cols: dict[str, np.ndarray], seed: int, engine: str, workers: int | None = None,
+                      batch_size: int | None = None, scheduler: str | None = None,
+                      wall_time_s: float | None = None) -> dict:
+    """The ``mc_summary.json`` content from the campaign's columns (:func:`columns_of`, :class:`MemberStream`)."""
+    status = cols["status"]
+    landed = status == "landed"
+    runs = int(status.size)
     statuses: dict[str, int] = {}
-    for r in rows:
-        statuses[r["status"]] = statuses.get(r["status"], 0) + 1
+    for st in status:
+        statuses[str(st)] = statuses.get(str(st), 0) + 1
     from ltv_assembly.build import mission
 
     target = mission(cfg).target
     ref = paper_reference(cfg)
     summary: dict[str, Any] = {
-        "scenario": cfg["name"], "scenario_file": cfg.get("source"), "engine": engine, "runs": len(rows),
+        "scenario": cfg["name"], "scenario_file": cfg.get("source"), "engine": engine, "runs": runs,
         "seed": seed, "seed_rule": SEED_RULE, "workers": workers, "batch_size": batch_size, "scheduler": scheduler,
-        "landed": len(landed), "failures": len(rows) - len(landed), "statuses": statuses,
-        "failed_members": [{"member": r["member"], "seed": r["seed"], "status": r["status"]}
-                           for r in rows if r["status"] != "landed"],
+        "landed": int(landed.sum()), "failures": runs - int(landed.sum()), "statuses": statuses,
+        "failed_members": [{"member": int(m), "seed": int(sd), "status": str(st)}
+                           for m, sd, st in zip(cols["member"][~landed], cols["seed"][~landed], status[~landed])],
         "statistics_over": "landed members only (the others are counted in 'failures' and listed in "
                            "'failed_members')",
         "std_definition": "sample standard deviation (ddof = 1)",
     }
     for key in STATS_KEYS:
-        summary[key] = _stats([r[ROW_KEY[key]] for r in landed])
-    summary["landing_error_m"] = _stats([r["landing_error_m"] for r in landed])
-    summary["max_accel_mps2"] = _stats([r["max_accel_mps2"] for r in landed])
+        summary[key] = _stats(cols[ROW_KEY[key]][landed])
+    summary["landing_error_m"] = _stats(cols["landing_error_m"][landed])
+    summary["max_accel_mps2"] = _stats(cols["max_accel_mps2"][landed])
     summary["target"] = {"x_m": target[0], "z_m": target[1]}
-    if landed:
+    if landed.any():
         mx, mz = summary["X"]["mean"], summary["Z"]["mean"]
         summary["mean_landing_point"] = {"x_m": mx, "z_m": mz, "offset_from_target_m": math.hypot(mx - target[0],
                                                                                                     mz - target[1])}
@@ -637,29 +761,32 @@ def table_text(summary: dict) -> str:
 
 def write_campaign(out_dir: Path, cfg: dict, summary: dict, rows: Sequence[dict], trajectories: Sequence[np.ndarray],
                    plots: bool = True) -> None:
+    """Write a whole campaign held in memory (rows and trajectories of every member)."""
+    stream = MemberStream(out_dir, len(rows))
+    stream.add(list(zip(rows, trajectories)))
+    columns = stream.finish()
+    summary["rows_parquet"] = "members.parquet" if stream.parquet else None
+    write_campaign_files(out_dir, cfg, summary, columns, stream.beam_rows, stream.beam_trajectories, plots=plots)
+
+
+def write_campaign_files(out_dir: Path, cfg: dict, summary: dict, columns: dict[str, np.ndarray],
+                         rows: Sequence[dict], trajectories: Sequence[np.ndarray], plots: bool = True) -> None:
+    """Everything but members.csv / members.parquet (written by :class:`MemberStream`): trajectories.npz
+    (``rows`` / ``trajectories``: the beam members), the figures, mc_table.md and mc_summary.json."""
     from ltv_engines.summary import write_atomic
 
-    write_atomic(out_dir / "members.csv", rows_csv(rows))
-    try:
-        import pyarrow as pa
-        import pyarrow.parquet as pq
-
-        table = pa.table({k: [r.get(k, "" if k == "faults" else None) for r in rows] for k in ROW_FIELDS})
-        pq.write_table(table, out_dir / "members.parquet")
-        summary["rows_parquet"] = "members.parquet"
-    except ImportError:
-        summary["rows_parquet"] = None
     lengths = np.array([t.shape[0] for t in trajectories], dtype=np.int64)
     flat = np.concatenate([t.reshape(-1, 4) for t in trajectories]) if trajectories else np.zeros((0, 4), np.float32)
     np.savez_compressed(out_dir / "trajectories.npz", data=flat.astype(np.float32), lengths=lengths,
                         members=np.array([r["member"] for r in rows]), fields=np.array(["t", "x", "y", "z"]))
     summary["trajectories"] = "trajectories.npz"
+    summary["trajectory_members"] = len(trajectories)
     summary["table_md"] = "mc_table.md"
     figures = []
     if plots and any(t.shape[0] for t in trajectories):
         figures = plot_beams(out_dir, cfg, rows, trajectories)
     if plots:
-        figures += plot_touchdown(out_dir, summary, rows)
+        figures += plot_touchdown(out_dir, summary, columns)
     summary["figures"] = figures
     write_atomic(out_dir / "mc_table.md", table_markdown(summary))
     write_atomic(out_dir / "mc_summary.json", json.dumps(summary, indent=2, allow_nan=False) + "\n")
@@ -701,21 +828,24 @@ def covariance_ellipse(x: Sequence[float], z: Sequence[float], k: float, n: int 
     return mean + k * (circle * np.sqrt(np.maximum(vals, 0.0))) @ vecs.T
 
 
-def plot_touchdown(out_dir: Path, summary: dict, rows: Sequence[dict]) -> list[str]:
+def plot_touchdown(out_dir: Path, summary: dict, rows) -> list[str]:
     """Touchdown scatter (X, Z) with the target, the mean and the 1-sigma / 3-sigma ellipses; histograms of
-    T, V, X, Z with their empirical CDFs and the paper's mean +- std where a table applies."""
+    T, V, X, Z with their empirical CDFs and the paper's mean +- std where a table applies.
+
+    ``rows``: the campaign's rows, or its columns (:func:`columns_of`)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    landed = [r for r in rows if r["status"] == "landed" and r["X_m"] is not None]
-    if len(landed) < 3:
+    cols = rows if isinstance(rows, dict) else columns_of(rows)
+    landed = (cols["status"] == "landed") & ~np.isnan(cols["X_m"])
+    if int(landed.sum()) < 3:
         return []
-    name, n = summary["scenario"], len(landed)
+    name, n = summary["scenario"], int(landed.sum())
     paper = summary.get("paper")
-    x = np.array([r["X_m"] for r in landed])
-    z = np.array([r["Z_m"] for r in landed])
+    x = cols["X_m"][landed]
+    z = cols["Z_m"][landed]
     tx, tz = summary["target"]["x_m"], summary["target"]["z_m"]
     written = []
     fig, ax = plt.subplots(figsize=(6.5, 6))
@@ -748,7 +878,7 @@ def plot_touchdown(out_dir: Path, summary: dict, rows: Sequence[dict]) -> list[s
               "Z": ("touchdown Z", "m")}
     fig, axes = plt.subplots(2, 2, figsize=(10, 7))
     for ax, key in zip(axes.flat, STATS_KEYS):
-        v = np.sort(np.array([r[ROW_KEY[key]] for r in landed], dtype=float))
+        v = np.sort(cols[ROW_KEY[key]][landed])
         ax.hist(v, bins=max(5, min(40, int(math.sqrt(n)) + 1)), color="tab:blue", alpha=0.6,
                 label=f"this work: {v.mean():.3f} +- {v.std(ddof=1):.3f}")
         ax.set_xlabel(f"{labels[key][0]} [{labels[key][1]}]")
