@@ -3,57 +3,24 @@ process and ``dask worker`` processes (here on 127.0.0.1), reached with ``ltv mc
 Its members.csv must hold the very rows of the same campaign flown by the local engine."""
 from __future__ import annotations
 
-import json
-import os
-import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-BIN = Path(sys.executable).parent
 LTV = [sys.executable, "-m", "ltv.cli"]
 
 
 @pytest.fixture
 def cluster(tmp_path):
-    dask = str(BIN / "dask")
-    if not Path(dask).exists():
-        pytest.skip("no dask command in the venv")
-    sched_file = tmp_path / "scheduler.json"
-    env = dict(os.environ, DASK_DISTRIBUTED__WORKER__DAEMON="False")
-    procs = [subprocess.Popen([dask, "scheduler", "--host", "127.0.0.1", "--port", "0", "--dashboard-address", ":0",
-                               "--scheduler-file", str(sched_file)], cwd=tmp_path, env=env,
-                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)]
-    try:
-        deadline = time.monotonic() + 60
-        while not sched_file.exists() and time.monotonic() < deadline:
-            time.sleep(0.2)
-        assert sched_file.exists(), "the scheduler did not start"
-        address = json.loads(sched_file.read_text())["address"]
-        procs.append(subprocess.Popen([dask, "worker", "--scheduler-file", str(sched_file), "--nworkers", "2",
-                                       "--nthreads", "1", "--no-dashboard", "--host", "127.0.0.1"], cwd=tmp_path,
-                                      env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                                      start_new_session=True))
-        from distributed import Client
+    from ltv_tools.dask_deployment import dask_command, local_deployment
 
-        with Client(address, timeout=30) as c:
-            c.wait_for_workers(2, timeout=120)
+    if not dask_command().exists():
+        pytest.skip("no dask command in the venv")
+    with local_deployment(tmp_path / "cluster", workers=2) as address:
         yield address
-    finally:
-        for p in reversed(procs):
-            try:
-                os.killpg(p.pid, signal.SIGTERM)
-            except ProcessLookupError:
-                pass
-        for p in procs:
-            try:
-                p.wait(timeout=20)
-            except subprocess.TimeoutExpired:
-                os.killpg(p.pid, signal.SIGKILL)
 
 
 def members(folder: Path) -> list[dict]:
