@@ -154,12 +154,14 @@ def test_only_reproduces_member_i_through_the_ros_graph(tmp_path, capsys):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", ["case1", "case2_500"])
+@pytest.mark.parametrize("name", ["case1", "case2_500", "case1_paper", "case2_500_paper"])
 def test_paper_campaigns_500_runs(tmp_path, name):
+    """Issue 10: the 500-member campaigns of Tables 13-14 land every member, in the default mode (capability
+    guidance) and in paper mode (the law as printed)."""
     cfg = load(ROOT / "scenarios" / f"{name}.yaml")
     summary, _, _ = campaign(tmp_path, name, runs=500, seed=0, cfg=cfg, workers=2)
     assert summary["runs"] == 500
-    assert summary["landed"] >= 450
+    assert summary["landed"] == 500, summary["failed_members"][:10]
     assert abs(summary["X"]["mean"] - summary["target"]["x_m"]) < 0.2
     assert abs(summary["Z"]["mean"]) < 0.2
     assert 0.9 < summary["V"]["mean"] < 1.2

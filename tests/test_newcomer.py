@@ -420,9 +420,12 @@ def csv_rows(path):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name,label", [("case1", "case 1"), ("case2_500", "case 2, x_d = 500 m")])
-def test_readme_monte_carlo_table_matches_a_fresh_campaign(tmp_path, name, label):
-    """The README's 500-run table (`ltv mc SCENARIO --runs 500 --seed 0`), to the digits it prints."""
+@pytest.mark.parametrize("name,label,column", [("case1", "case 1", 0), ("case1_paper", "case 1", 1),
+                                               ("case2_500", "case 2, x_d = 500 m", 0),
+                                               ("case2_500_paper", "case 2, x_d = 500 m", 1)])
+def test_readme_monte_carlo_table_matches_a_fresh_campaign(tmp_path, name, label, column):
+    """The README's 500-run table (`ltv mc SCENARIO --runs 500 --seed 0`), to the digits it prints; each cell
+    reads default / paper mode / paper's table."""
     out = tmp_path / name
     proc = ltv("mc", f"scenarios/{name}.yaml", "--runs", "500", "--seed", "0", "--out", out, "--quiet",
                "--no-plots", timeout=3600)
@@ -430,9 +433,9 @@ def test_readme_monte_carlo_table_matches_a_fresh_campaign(tmp_path, name, label
     s = json.loads((out / "mc_summary.json").read_text())
     readme = (ROOT / "README.md").read_text().replace("−", "-")
     for stat in ("mean", "std"):
-        row = re.search(rf"\| {re.escape(label)}, {stat} \(ours / Table 1[34]\) \|(.*)\|\n", readme)
+        row = re.search(rf"\| {re.escape(label)}, {stat}: default / paper mode / Table 1[34] \|(.*)\|\n", readme)
         assert row, (label, stat)
-        cells = [c.strip().split(" / ")[0] for c in row.group(1).split("|")]
+        cells = [c.strip().split(" / ")[column] for c in row.group(1).split("|")]
         for key, cell in zip(("T", "V", "X", "Z"), cells):
             decimals = len(cell.split(".")[1]) if "." in cell else 0
             assert abs(float(cell) - s[key][stat]) <= 0.5 * 10 ** -decimals + 1e-9, (label, key, stat, cell,

@@ -167,8 +167,8 @@ def plot(missions: list[Mission], path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, 1 + len(HORIZONTAL["altitude_m"]), figsize=(17, 4.2),
-                             gridspec_kw={"width_ratios": [1.6] + [1] * len(HORIZONTAL["altitude_m"])})
+    fig, axes = plt.subplots(1, 1 + len(HORIZONTAL["altitude_m"]), figsize=(18, 4.2),
+                             gridspec_kw={"width_ratios": [1.6] + [1] * len(HORIZONTAL["altitude_m"]), "wspace": 0.35})
     cmap, norm = plt.get_cmap("viridis"), matplotlib.colors.Normalize(0.8, 2.0)
 
     def cell(ax, xi, yi, m):
@@ -203,7 +203,8 @@ def plot(missions: list[Mission], path: Path) -> None:
         ax.set_xticks(range(len(HORIZONTAL["speed_mps"])), HORIZONTAL["speed_mps"])
         ax.set_yticks(range(len(HORIZONTAL["distance_m"])), HORIZONTAL["distance_m"])
         ax.set_xlabel("V [m/s]")
-        ax.set_ylabel("x_d [m]")
+        if k == 0:
+            ax.set_ylabel("x_d [m]")
         ax.set_title(f"scenario 2, H = {h} m", fontsize=9)
     for ax in axes:
         ax.set_xlim(-0.5, ax.get_xticks()[-1] + 0.5)
