@@ -91,6 +91,8 @@ def main() -> int:
                                  stop_at_failure=True)
                 (out / f"faults_{case}_{kind}.png").write_bytes((Path(tmp) / "sweep.png").read_bytes())
             r.pop("rows", None)
+            if r.get("scenario_file"):  # committed under docs/img: the path as seen from the repository root
+                r["scenario_file"] = str(Path(r["scenario_file"]).resolve().relative_to(ROOT))
             results[f"{case}/{kind}"] = r
             print(fs.describe(r), flush=True)
             (out / f"faults_survival_{case}_{kind}.json").write_text(
