@@ -110,3 +110,42 @@ def test_force_flies_a_refused_mission_and_it_fails(tmp_path, capsys):
     assert code == 1  # flown, and not landed: the planner was right
     assert (out / "summary.json").exists()
     assert "fuel_exhausted" in capsys.readouterr().out
+
+
+def test_lateral_reference_gap_is_the_integral_of_its_speed_profile():
+    """Independent truth: the rest-to-rest profile integrated step by step (|v| <= v_max, |a| <= a_max)."""
+    from ltv_gnc.planner import lateral_reference_gap
+
+    for d, v, a in ((20.0, 0.5, 0.05), (3.0, 0.5, 0.05), (-8.0, 0.5, 0.05), (100.0, 2.0, 0.3)):
+        x, vel, dt, t = 0.0, 0.0, 1e-3, 0.0
+        total = abs(d)
+        for t_check in (1.0, 5.0, 12.0, 40.0, 80.0, 400.0):
+            while t < t_check - 1e-12:
+                stop = vel * vel / (2 * a)
+                acc = -a if total - x <= stop + 1e-12 else (a if vel < v else 0.0)
+                vel = min(max(vel + acc * dt, 0.0), v)
+                x = min(x + vel * dt, total)
+                t += dt
+            assert lateral_reference_gap(d, v, a, t_check) == pytest.approx(total - x, abs=0.02), (d, t_check)
+
+
+@pytest.mark.parametrize("z_d,admitted", [(5.0, True), (-6.5, True), (20.0, False)])
+def test_a_lateral_target_is_reached_or_refused_with_the_predicted_offset(tmp_path, capsys, z_d, admitted):
+    """A 60 m hop to z_d (noise and dispersion on): admitted lands within 0.5 m of (0, z_d); refused (--force)
+    lands as far off as the plan said (the reference still short of z_d at touchdown)."""
+    import json
+    import re
+
+    out = tmp_path / "run"
+    main(["run", str(ROOT / "scenarios" / "case1.yaml"), "--engine", "inprocess", "--no-recording",
+          "--set", "mission.altitude_m=60", "--set", f"mission.lateral_target_m={z_d}", "--set", "sensors.enabled=true",
+          "--seed", "0", "--disperse", "--force", "--out", str(out)])
+    err = capsys.readouterr().err
+    s = json.loads((out / "summary.json").read_text())
+    assert s["status"] == "landed", err
+    if admitted:
+        assert "plan: feasible" in err and s["landing_error_m"] <= 0.5, err
+    else:
+        m = re.search(r"is still ([\d.]+) m away at touchdown", err)
+        assert m, err
+        assert s["landing_error_m"] == pytest.approx(float(m.group(1)), rel=0.1)

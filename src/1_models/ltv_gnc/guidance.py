@@ -92,6 +92,8 @@ class GuidanceState(NamedTuple):
     x_ref: float  # shaped abscissa reference of the vertical phases (slews to x_d)
     vx_ref: float  # its rate, the velocity feed-forward of eq. (20)
     vyd_plan: float = 0.1  # capability mode: V_yd before the throttle-lag filter (the planned reference)
+    z_ref: float = 0.0  # capability mode: lateral position reference, moved from the pad to z_d (eq. (20)-(21) z term)
+    vz_ref: float = 0.0  # its rate, the velocity feed-forward
 
 
 class GuidanceOutput(NamedTuple):
@@ -243,7 +245,7 @@ class Guidance:
         z = np.zeros(members)
         return GuidanceState(np.full(members, ASCENT), z, np.full(members, vyd0), np.zeros(members, dtype=bool),
                              None, np.array(np.broadcast_to(np.asarray(m, dtype=float), (members,))),
-                             z.copy(), z.copy(), z.copy(), z.copy(), np.full(members, vyd0))
+                             z.copy(), z.copy(), z.copy(), z.copy(), np.full(members, vyd0), z.copy(), z.copy())
 
     # -- phase manager, capability mode (the default) ------------------------------------------
     def _advance_phase_capability(self, st: GuidanceState, pos, vel, ops) -> GuidanceState:
@@ -299,8 +301,14 @@ class Guidance:
         x_mv, v_mv = _move_reference(st.x_ref, st.vx_ref, ms.target[0], ms.position_reference_speed_mps,
                                      ms.position_reference_accel_mps2, t, ops)
         y_ref = where(in_h, st.y_ref + 0.5 * (st.vyd + vyd) * t, st.y_ref)
+        # The lateral target z_d: the z reference moves from the pad at the position reference's speed and
+        # acceleration from lift-off on (a raw z_d step in (20) would tilt the vehicle off the pad); the
+        # planner refuses a mission too short for it (ltv_gnc.planner.lateral_move_time).
+        z_mv, vz_mv = _move_reference(st.z_ref, st.vz_ref, ms.lateral_target_m, ms.position_reference_speed_mps,
+                                      ms.position_reference_accel_mps2, t, ops)
         return st._replace(vxd=_slew(st.vxd, vx_t, a_h * t, ops), vyd=vyd, y_ref=y_ref, vyd_plan=r_new,
-                           x_ref=where(down, x_mv, st.x_ref), vx_ref=where(down, v_mv, st.vx_ref))
+                           x_ref=where(down, x_mv, st.x_ref), vx_ref=where(down, v_mv, st.vx_ref),
+                           z_ref=z_mv, vz_ref=vz_mv)
 
     # -- phase manager, paper mode ----------------------------------------------------------------
     def _advance_phase(self, st: GuidanceState, pos, vel, ops) -> GuidanceState:
@@ -366,7 +374,10 @@ class Guidance:
             st = self._references_capability(st, pos, ops)
         phase = st.phase
         horizontal = phase == HORIZONTAL
-        z_d = ms.lateral_target_m
+        # z reference: capability mode moves it to z_d (st.z_ref, st.vz_ref); the paper's law steps to z_d
+        capability = ms.guidance not in ("shaped", "paper")
+        z_d = st.z_ref if capability else ms.lateral_target_m
+        vz_d = st.vz_ref if capability else 0.0
         x_d = st.x_ref  # 0 during the ascent (vertical above the pad), then slewed to the target
 
         # Base movement (40)-(42) for the reference velocity at the estimated mass.
@@ -387,7 +398,7 @@ class Guidance:
                     _limit(g.k8 * (x - x_d) + g.k9 * (vx - st.vx_ref), lim_v, ops))
         u_y = where(horizontal, _limit(g.k10 * (y - st.y_ref) + g.k9 * (vy - st.vyd), lim_h, ops),
                     _limit(g.k9 * (vy - st.vyd), lim_v, ops))
-        u_z = g.k8 * (z - z_d) + g.k9 * vz
+        u_z = g.k8 * (z - z_d) + g.k9 * (vz - vz_d)
         u_z = where(horizontal, _limit(u_z, lim_h, ops), _limit(u_z, lim_v, ops))
         # Axial velocity signal, eq. (19).
         u_u = g.k7 * ((vx - st.vxd) * a[0][0] + (vy - st.vyd) * a[0][1] + vz * a[0][2])

@@ -45,8 +45,13 @@ from ltv_plant.ops import SCALAR
 from .guidance import ASCENT, BRAKING, DESCENT, HORIZONTAL, HORIZONTAL_LAG_S, TOUCHDOWN, Guidance, Phase
 
 A_MAX_MPS2 = 30.0  # section 6.1: maximum acceleration during a manoeuvre
+LATERAL_TOLERANCE_M = 0.35
+"""How far the z reference may still be from z_d at the planned touchdown: 0.35 of the 0.5 m landing radius
+of issue 10's acceptance, the rest for the tracking and the noise (a mission planned 0.35-0.5 m short may still land inside).  The vehicle follows the moving
+reference closely (its rate is fed forward in (20)): a 60 m hop to z_d = 20 m, reference 11.97 m short
+at touchdown by :func:`lateral_reference_gap`, landed 11.95 m off."""
 HORIZON_S = 5000.0  # the planner flies until touchdown or burnout (70 kg last < 500 s at any throttle that flies)
-LIMITS = ("lift-off thrust", "propellant", "touchdown speed", "acceleration")
+LIMITS = ("lift-off thrust", "propellant", "touchdown speed", "acceleration", "lateral target")
 """What a refusal can name.  ``run.timeout_s`` is not one of them: a run may be cut short on purpose;
 a plan that lands after it says so in its ``note``."""
 
@@ -112,6 +117,30 @@ def _drag_accel(model, y, vx, vy, mass):
     cd = veh.cd_scale * sphere_cd(rho * speed * veh.diameter_m / mu, SCALAR)
     k = 0.5 * rho * veh.reference_area_m2 * cd * speed / mass
     return -k * vx, -k * vy
+
+
+def lateral_reference_gap(distance_m: float, v_max: float, a_max: float, t: float) -> float:
+    """How far a position reference moving ``distance_m`` from rest to rest (|v| <= v_max, |a| <= a_max,
+    started at 0) still is from its target at time ``t``.
+
+    The capability guidance moves its z reference this way from the pad to z_d (the
+    ``position_reference_*`` settings): a trapezoidal speed profile, or a triangular one when the
+    distance is shorter than v_max^2 / a_max."""
+    d = abs(distance_m)
+    if d <= 0.0:
+        return 0.0
+    if d >= v_max * v_max / a_max:
+        t_acc, total = v_max / a_max, d / v_max + v_max / a_max
+    else:
+        t_acc = total = math.sqrt(d / a_max)
+        total = 2.0 * t_acc
+    if t >= total:
+        return 0.0
+    if t <= t_acc:
+        return d - 0.5 * a_max * t * t
+    if t <= total - t_acc:
+        return d - 0.5 * a_max * t_acc * t_acc - v_max * (t - t_acc)
+    return 0.5 * a_max * (total - t) ** 2
 
 
 def plan_mission(guidance: Guidance, initial_position=(0.0, 0.1, 0.0), initial_velocity=(0.0, 0.1, 0.0),
@@ -237,5 +266,11 @@ def plan_mission(guidance: Guidance, initial_position=(0.0, 0.1, 0.0), initial_v
                     **common)
     if peak_a > A_MAX_MPS2:
         return Plan(False, "acceleration", f"peak acceleration {peak_a:.1f} m/s^2 above {A_MAX_MPS2:g} m/s^2", **common)
+    gap = lateral_reference_gap(ms.lateral_target_m, ms.position_reference_speed_mps,
+                                ms.position_reference_accel_mps2, t_td)
+    if gap > LATERAL_TOLERANCE_M:
+        return Plan(False, "lateral target", f"the lateral target z_d = {ms.lateral_target_m:g} m is still {gap:.2f} m "
+                    f"away at touchdown (t = {t_td:.1f} s; the reference moves at {ms.position_reference_speed_mps:g} m/s), "
+                    f"more than {LATERAL_TOLERANCE_M:g} m", **common)
     return Plan(True, None, f"lands at {t_td:.1f} s with {veh.propellant_kg - needed:.1f} kg of propellant left "
                 f"(reserve {reserve:g} kg)", **common)

@@ -102,13 +102,15 @@ def summarise_graph(cfg: dict, seed: int, graph: GraphResult, mode: str, gnc: st
     return honest_ending(summary)
 
 
-def progress_printer(stream=sys.stderr, every_s: float = 10.0):
+def progress_printer(stream=None, every_s: float = 10.0):
     """A progress callback for :func:`run_graph`: sim time, phase, altitude, real-time factor.
 
     On a terminal one line is rewritten in place (``\\r``); otherwise (a log file, a pipe)
     a full line is written every ``every_s`` seconds of simulated time and at every phase
     change, so that ``make run > log`` stays readable."""
     from ltv_gnc.guidance import Phase
+
+    stream = sys.stderr if stream is None else stream  # looked up now (it may have been replaced since import)
 
     try:
         tty = stream.isatty()

@@ -272,8 +272,10 @@ SEED_RULE = f"member i flies with seed = S * {SEED_STRIDE} + i (ltv_tools.montec
 class Progress:
     """A one-line text progress bar on stderr."""
 
-    def __init__(self, total: int, label: str, stream=sys.stderr, enabled: bool = True):
-        self.total, self.label, self.stream, self.enabled = total, label, stream, enabled
+    def __init__(self, total: int, label: str, stream=None, enabled: bool = True):
+        # sys.stderr looked up now, not when the module was imported (it may have been replaced since)
+        self.total, self.label, self.enabled = total, label, enabled
+        self.stream = sys.stderr if stream is None else stream
         self.done = 0
         self.failed = 0
         self.flying: dict[int, float] = {}
