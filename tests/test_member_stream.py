@@ -37,7 +37,7 @@ def test_chunks_finishing_in_any_order_give_the_files_of_all_rows_at_once(tmp_pa
     rows = _rows(23)
     chunks = [rows[a:a + 5] for a in range(0, 23, 5)]
     random.Random(1).shuffle(chunks)  # Dask: chunks finish in any order
-    stream = mc.MemberStream(tmp_path, 23, beam_members=7)
+    stream = mc.MemberStream(tmp_path, beam_members=7)
     for c in chunks:
         stream.add([(r, _traj(r["member"])) for r in reversed(c)])
     cols = stream.finish()
@@ -76,7 +76,7 @@ def test_a_campaign_keeps_the_trajectories_of_its_first_members_only(tmp_path, m
 
 
 def test_an_interrupted_stream_leaves_no_part(tmp_path):
-    stream = mc.MemberStream(tmp_path, 10)
+    stream = mc.MemberStream(tmp_path)
     stream.add([(r, _traj(0)) for r in _rows(3)])
     stream.discard()
     assert list(tmp_path.iterdir()) == []

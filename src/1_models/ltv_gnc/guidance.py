@@ -303,7 +303,7 @@ class Guidance:
         y_ref = where(in_h, st.y_ref + 0.5 * (st.vyd + vyd) * t, st.y_ref)
         # The lateral target z_d: the z reference moves from the pad at the position reference's speed and
         # acceleration from lift-off on (a raw z_d step in (20) would tilt the vehicle off the pad); the
-        # planner refuses a mission too short for it (ltv_gnc.planner.lateral_move_time).
+        # planner refuses a mission too short for it (ltv_gnc.planner.lateral_reference_gap).
         z_mv, vz_mv = _move_reference(st.z_ref, st.vz_ref, ms.lateral_target_m, ms.position_reference_speed_mps,
                                       ms.position_reference_accel_mps2, t, ops)
         return st._replace(vxd=_slew(st.vxd, vx_t, a_h * t, ops), vyd=vyd, y_ref=y_ref, vyd_plan=r_new,
@@ -366,7 +366,8 @@ class Guidance:
         pos, vel, quat, rates = nav.position, nav.velocity, nav.quaternion, nav.body_rates
         ops = ops_for(pos[1])
         where = ops.where
-        if ms.guidance in ("shaped", "paper"):
+        capability = ms.guidance not in ("shaped", "paper")
+        if not capability:
             st = self._advance_phase(st, pos, vel, ops)
             st = self._references(st, ops)
         else:
@@ -375,7 +376,6 @@ class Guidance:
         phase = st.phase
         horizontal = phase == HORIZONTAL
         # z reference: capability mode moves it to z_d (st.z_ref, st.vz_ref); the paper's law steps to z_d
-        capability = ms.guidance not in ("shaped", "paper")
         z_d = st.z_ref if capability else ms.lateral_target_m
         vz_d = st.vz_ref if capability else 0.0
         x_d = st.x_ref  # 0 during the ascent (vertical above the pad), then slewed to the target

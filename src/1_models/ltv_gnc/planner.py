@@ -47,8 +47,8 @@ from .guidance import ASCENT, BRAKING, DESCENT, HORIZONTAL, HORIZONTAL_LAG_S, TO
 A_MAX_MPS2 = 30.0  # section 6.1: maximum acceleration during a manoeuvre
 LATERAL_TOLERANCE_M = 0.35
 """How far the z reference may still be from z_d at the planned touchdown: 0.35 of the 0.5 m landing radius
-of issue 10's acceptance, the rest for the tracking and the noise (a mission planned 0.35-0.5 m short may still land inside).  The vehicle follows the moving
-reference closely (its rate is fed forward in (20)): a 60 m hop to z_d = 20 m, reference 11.97 m short
+of issue 10's acceptance, the rest for the tracking and the noise (a mission planned 0.35-0.5 m short may
+still land inside).  The vehicle follows the moving reference closely (its rate is fed forward in (20)): a 60 m hop to z_d = 20 m, reference 11.97 m short
 at touchdown by :func:`lateral_reference_gap`, landed 11.95 m off."""
 HORIZON_S = 5000.0  # the planner flies until touchdown or burnout (70 kg last < 500 s at any throttle that flies)
 LIMITS = ("lift-off thrust", "propellant", "touchdown speed", "acceleration", "lateral target")
@@ -132,7 +132,7 @@ def lateral_reference_gap(distance_m: float, v_max: float, a_max: float, t: floa
     if d >= v_max * v_max / a_max:
         t_acc, total = v_max / a_max, d / v_max + v_max / a_max
     else:
-        t_acc = total = math.sqrt(d / a_max)
+        t_acc = math.sqrt(d / a_max)
         total = 2.0 * t_acc
     if t >= total:
         return 0.0

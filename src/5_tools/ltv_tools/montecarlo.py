@@ -334,8 +334,8 @@ class MemberStream:
     files are byte for byte those of the rows written at once, whatever order the chunks
     finished in (Dask), so a campaign's files depend on neither the workers nor the batch size."""
 
-    def __init__(self, out_dir: Path, runs: int, beam_members: int | None = None):
-        self.out_dir, self.runs = Path(out_dir), runs
+    def __init__(self, out_dir: Path, beam_members: int | None = None):
+        self.out_dir = Path(out_dir)
         self.beam_members = BEAM_MEMBERS if beam_members is None else beam_members
         self.parts = self.out_dir / ".members-parts"
         self.parts.mkdir(parents=True, exist_ok=True)
@@ -382,7 +382,7 @@ class MemberStream:
         firsts = sorted(int(p.stem.split("-")[1]) for p in self.parts.glob("part-*.csv"))
         tmp_csv = self.out_dir / "members.csv.partial"
         with open(tmp_csv, "w", newline="") as fh:
-            fh.write(",".join(ROW_FIELDS) + "\n")
+            fh.write(rows_csv([]))  # the header
             for f in firsts:
                 fh.write((self.parts / f"part-{f:07d}.csv").read_text())
         if self.parquet:
@@ -464,7 +464,7 @@ def run_campaign(cfg: dict, runs: int, seed: int, out_dir: str | Path, engine: s
     stream = None
     try:
         out_dir.mkdir(parents=True, exist_ok=True)
-        stream = MemberStream(out_dir, runs)
+        stream = MemberStream(out_dir)
         if engine == "ros":
             _run_ros(ccfg, seed, runs, out_dir, workers, stream, bar)
         elif client is None:
@@ -759,16 +759,6 @@ def small_campaign_warning(summary: dict) -> str | None:
 
 def table_text(summary: dict) -> str:
     return table_markdown(summary)
-
-
-def write_campaign(out_dir: Path, cfg: dict, summary: dict, rows: Sequence[dict], trajectories: Sequence[np.ndarray],
-                   plots: bool = True) -> None:
-    """Write a whole campaign held in memory (rows and trajectories of every member)."""
-    stream = MemberStream(out_dir, len(rows))
-    stream.add(list(zip(rows, trajectories)))
-    columns = stream.finish()
-    summary["rows_parquet"] = "members.parquet" if stream.parquet else None
-    write_campaign_files(out_dir, cfg, summary, columns, stream.beam_rows, stream.beam_trajectories, plots=plots)
 
 
 def write_campaign_files(out_dir: Path, cfg: dict, summary: dict, columns: dict[str, np.ndarray],
