@@ -7,7 +7,7 @@ Starts ``dask scheduler`` + ``dask worker --nworkers W`` on 127.0.0.1
 (cluster start excluded, reported apart), members per second and the peak resident memory of
 the ``ltv mc`` process (the members are streamed: it must not grow with N).
 
-    .venv/bin/python tools/bench_cluster.py [--runs 100000] [--workers 2] [--batch-size 256]
+    .venv/bin/python tools/bench_cluster.py [--runs 100000] [--workers 2] [--batch-size N]
 
 The issue 14 figure is ``--runs 100000``; on a 2-core machine that takes hours, so smaller
 ``--runs`` print the measured rate and the 100,000-member time it implies (labelled as such).
@@ -36,16 +36,16 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--runs", type=int, default=TARGET)
     ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--batch-size", type=int, default=256)
+    ap.add_argument("--batch-size", type=int, default=None, help="members per chunk (default: ltv mc's)")
     ap.add_argument("--json", help="write the figures here")
     a = ap.parse_args(argv)
     with tempfile.TemporaryDirectory(prefix="ltv-bench-cluster-") as tmp:
         t0 = time.perf_counter()
         with local_deployment(Path(tmp) / "cluster", workers=a.workers) as address:
             start_s = time.perf_counter() - t0
+            size = ["--batch-size", str(a.batch_size)] if a.batch_size else []
             cmd = [sys.executable, "-m", "ltv.cli", "mc", str(ROOT / "scenarios" / "case1.yaml"), "--runs", str(a.runs),
-                   "--seed", "0", "--scheduler", address, "--batch-size", str(a.batch_size), "--no-plots",
-                   "--out", str(Path(tmp) / "mc")]
+                   "--seed", "0", "--scheduler", address, *size, "--no-plots", "--out", str(Path(tmp) / "mc")]
             t1 = time.perf_counter()
             proc = subprocess.run(cmd, cwd=ROOT, env=dict(os.environ), stdout=subprocess.PIPE, text=True)
             wall = time.perf_counter() - t1

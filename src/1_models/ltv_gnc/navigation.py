@@ -18,6 +18,7 @@ docs/faults.md) runs the predict step alone.
 """
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 from typing import NamedTuple
@@ -43,8 +44,10 @@ class NavEstimate(NamedTuple):
     body_rates: tuple
 
 
+@functools.lru_cache(maxsize=64)
 def steady_state_gain(period_s: float, accel_sigma: float, position_sigma: float) -> tuple[float, float]:
-    """Steady-state Kalman gain (position, velocity) of the discrete double integrator."""
+    """Steady-state Kalman gain (position, velocity) of the discrete double integrator (a pure
+    function of its three numbers, solved once per set: every member of a campaign shares it)."""
     from scipy.linalg import solve_discrete_are
 
     t = period_s

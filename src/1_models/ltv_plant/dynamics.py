@@ -17,7 +17,7 @@ from typing import NamedTuple
 from .aero import sphere_cd
 from .atmosphere import density_viscosity
 from .constants import G0
-from .quaternion import rotation_body_to_local, rotation_local_to_body
+from .quaternion import rotation_local_to_body, transpose
 from .vehicle import ActuatorParams, VehicleParams, mass_properties
 
 STATE_FIELDS = (
@@ -73,7 +73,7 @@ def loads(s, u: Controls, model: PlantModel, ops):
     veh = model.vehicle
     x, y, z, vx, vy, vz, q1, q2, q3, q4, p, q, r, mass, d_t, d_n, d_m = s
     a_i = rotation_local_to_body(q1, q2, q3, q4)  # eq. (3)
-    b_i = rotation_body_to_local(q1, q2, q3, q4)  # eq. (5)
+    b_i = transpose(a_i)  # B_I = A_I^T, eq. (5)
     m_dry = veh.mass_dry_kg
     xcm, inertia_a, inertia_b, inertia_c = mass_properties(veh, mass, ops)
 

@@ -86,8 +86,9 @@ previous plant output), which breaks the algebraic loop wind -> airspeed.
 
 Batch form.  When ``inputs.altitude_m`` is a numpy array of shape (N,), the
 state fields are arrays of shape (N,) (see :meth:`WindBlock.initial_batch_state`)
-and ``rng`` is a sequence of N generators, member i draws its three normals
-from ``rng[i]`` and every member's result is bit-identical to a scalar run
+and ``rng`` is a sequence of N generators (or their
+:class:`ltv_plant.draws.MemberDraws`, from :meth:`WindBlock.member_draws`), member i
+draws its three normals from its own generator and every member's result is bit-identical to a scalar run
 with that generator: the filter coefficients (pow, exp, expm1, sqrt) are
 computed member by member with the same scalar function, and the remaining
 arithmetic (+, *, which IEEE 754 rounds identically in Python and numpy) is
@@ -102,7 +103,16 @@ from typing import Any, NamedTuple, Sequence
 
 import numpy as np
 
+from .draws import MemberDraws
 from .faults import FaultSchedule, gust_velocity
+
+TURBULENCE_DRAWS_PER_STEP = 3
+"""Standard normals drawn by one step of the turbulence: nu_u, nu_v, nu_w."""
+
+
+def draw_turbulence(rng, size: int) -> np.ndarray:
+    """``size`` standard normals of the turbulence, in stream order (module docstring)."""
+    return rng.standard_normal(size)
 
 FOOT_M = 0.3048
 """One international foot in metres (exact)."""
@@ -305,13 +315,20 @@ class WindBlock:
                 out = out._replace(velocity_local_mps=(v[0] + g[0], v[1] + g[1], v[2] + g[2]))
         return state, out
 
+    def member_draws(self, generators: Sequence[Any], block_steps: int | None = None) -> MemberDraws | None:
+        """The members' draws for the batch step (None without turbulence: nothing is drawn)."""
+        if not self.params.turbulence_enabled:
+            return None
+        kw = {} if block_steps is None else {"block_steps": block_steps}
+        return MemberDraws(generators, TURBULENCE_DRAWS_PER_STEP, draw_turbulence, **kw)
+
     def _step(self, t, state, inputs, rng):
         altitude = inputs.altitude_m
         if isinstance(altitude, np.ndarray) and altitude.ndim > 0:
             return self._step_batch(state, inputs, rng)
         if not self.params.turbulence_enabled:
             return state, self._calm
-        nu_u, nu_v, nu_w = rng.standard_normal(3).tolist()
+        nu_u, nu_v, nu_w = draw_turbulence(rng, TURBULENCE_DRAWS_PER_STEP).tolist()
         a_uv, b_uv, a_w, b_w, sigma_uv, sigma_w = self.coefficients(altitude, inputs.airspeed_mps)
         if state.initialised:
             z_u = a_uv * state.z_u + b_uv * nu_u
@@ -339,8 +356,8 @@ class WindBlock:
             return state, out
         if rngs is None or len(rngs) != n:
             raise ValueError(f"batch step needs a sequence of {n} generators, one per member")
-        nu = np.array([g.standard_normal(3) for g in rngs])  # (N, 3): nu_u, nu_v, nu_w
-        nu_u, nu_v, nu_w = nu[:, 0], nu[:, 1], nu[:, 2]
+        draws = rngs if isinstance(rngs, MemberDraws) else self.member_draws(rngs, block_steps=1)
+        nu_u, nu_v, nu_w = draws.next()  # (3, N)
         coeffs = np.array([self.coefficients(h, v) for h, v in zip(altitude.tolist(), airspeed.tolist())])
         a_uv, b_uv, a_w, b_w, sigma_uv, sigma_w = coeffs.T
         initialised = np.broadcast_to(np.asarray(state.initialised, dtype=bool), (n,))

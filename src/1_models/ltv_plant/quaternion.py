@@ -13,20 +13,22 @@ import numpy as np
 
 def rotation_local_to_body(q1, q2, q3, q4):
     """A_I, eq. (3), as a 3x3 nested tuple (works on floats or arrays)."""
+    q11, q22, q33, q44 = q1 * q1, q2 * q2, q3 * q3, q4 * q4
     return (
-        (q4 * q4 + q1 * q1 - q2 * q2 - q3 * q3, 2 * (q1 * q2 + q3 * q4), 2 * (q3 * q1 - q2 * q4)),
-        (2 * (q1 * q2 - q3 * q4), q4 * q4 + q2 * q2 - q3 * q3 - q1 * q1, 2 * (q2 * q3 + q4 * q1)),
-        (2 * (q3 * q1 + q2 * q4), 2 * (q2 * q3 - q4 * q1), q4 * q4 + q3 * q3 - q1 * q1 - q2 * q2),
+        (q44 + q11 - q22 - q33, 2 * (q1 * q2 + q3 * q4), 2 * (q3 * q1 - q2 * q4)),
+        (2 * (q1 * q2 - q3 * q4), q44 + q22 - q33 - q11, 2 * (q2 * q3 + q4 * q1)),
+        (2 * (q3 * q1 + q2 * q4), 2 * (q2 * q3 - q4 * q1), q44 + q33 - q11 - q22),
     )
+
+
+def transpose(m):
+    """The transpose of a nested-tuple 3x3 matrix."""
+    return ((m[0][0], m[1][0], m[2][0]), (m[0][1], m[1][1], m[2][1]), (m[0][2], m[1][2], m[2][2]))
 
 
 def rotation_body_to_local(q1, q2, q3, q4):
     """B_I, eq. (5): the transpose of A_I."""
-    return (
-        (q4 * q4 + q1 * q1 - q2 * q2 - q3 * q3, 2 * (q1 * q2 - q3 * q4), 2 * (q3 * q1 + q2 * q4)),
-        (2 * (q1 * q2 + q3 * q4), q4 * q4 + q2 * q2 - q3 * q3 - q1 * q1, 2 * (q2 * q3 - q4 * q1)),
-        (2 * (q3 * q1 - q2 * q4), 2 * (q2 * q3 + q4 * q1), q4 * q4 + q3 * q3 - q1 * q1 - q2 * q2),
-    )
+    return transpose(rotation_local_to_body(q1, q2, q3, q4))
 
 
 def apply(m, v0, v1, v2):

@@ -41,13 +41,14 @@ block (``enabled=False``) draws nothing and returns the truth unchanged (no
 renormalisation either); ``rng`` may then be None.
 
 Batch form: when the truth's vectors are (3, N) / (4, N) arrays or tuples of
-(N,) arrays and ``rng`` is a sequence of N generators, member i draws its
-twelve numbers from ``rng[i]`` and every member's readings are bit-identical to
-a scalar call with that generator (the sine/cosine of dq are evaluated member by
-member with the ``math`` functions of the scalar path; +, *, / and sqrt round
-identically in Python and numpy and are written in the same order).  The
-readings' vectors are then tuples of (N,) arrays; scalar readings are tuples of
-floats.
+(N,) arrays and ``rng`` is a sequence of N generators (or their
+:class:`ltv_plant.draws.MemberDraws`, from :meth:`SensorBlock.member_draws`),
+member i draws its twelve numbers from its own generator and every member's
+readings are bit-identical to a scalar call with that generator: the sine and
+cosine of dq are the numpy ufuncs on both paths (:mod:`ltv_plant.ops`), and
++, *, / and sqrt round identically in Python and numpy and are written in the
+same order.  The readings' vectors are then tuples of (N,) arrays; scalar
+readings are tuples of floats.
 """
 from __future__ import annotations
 
@@ -57,7 +58,9 @@ from typing import Any, NamedTuple, Sequence
 
 import numpy as np
 
+from .draws import MemberDraws
 from .faults import FaultSchedule, apply_sensors, sensor_initial_state
+from .ops import ARRAY, SCALAR
 
 DRAWS_PER_STEP = 12
 """Uniform numbers drawn by one step of an enabled :class:`SensorBlock`."""
@@ -113,12 +116,19 @@ class SensorReadings(NamedTuple):
     specific_force_mps2: tuple
 
 
-def _half_angle_terms(angle: float) -> tuple[float, float]:
-    """(sin(angle/2)/angle, cos(angle/2)) for the quaternion of a rotation vector."""
-    if angle > 0.0:
-        half = 0.5 * angle
-        return math.sin(half) / angle, math.cos(half)
-    return 0.5, 1.0
+def draw_noise(rng, size: int) -> np.ndarray:
+    """``size`` of the block's draws, u ~ U[-1, 1), in stream order (module docstring)."""
+    return rng.uniform(-1.0, 1.0, size=size)
+
+
+def half_angle_terms(t1, t2, t3, ops=SCALAR):
+    """(sin(|theta|/2)/|theta|, cos(|theta|/2)) for the quaternion of the rotation vector theta
+    (its limits 1/2 and 1 at theta = 0); floats or member arrays."""
+    angle = ops.sqrt(t1 * t1 + t2 * t2 + t3 * t3)
+    positive = angle > 0.0
+    half = 0.5 * angle
+    return (ops.where(positive, ops.sin(half) / ops.where(positive, angle, 1.0), 0.5),
+            ops.where(positive, ops.cos(half), 1.0))
 
 
 @dataclass(frozen=True)
@@ -169,16 +179,19 @@ class SensorBlock:
         p = self.params
         if not p.enabled:
             return None, SensorReadings((px, py, pz), (q1, q2, q3, q4), (wp, wq, wr), (fx, fy, fz))
-        u = rng.uniform(-1.0, 1.0, size=DRAWS_PER_STEP).tolist()
+        u = draw_noise(rng, DRAWS_PER_STEP).tolist()
+        return None, self._noisy(position, inputs.quaternion, (wp, wq, wr), (fx, fy, fz), u, SCALAR)
 
-        def half_angle(t1, t2, t3):
-            return _half_angle_terms(math.sqrt(t1 * t1 + t2 * t2 + t3 * t3))
+    def member_draws(self, generators: Sequence[Any], block_steps: int | None = None) -> MemberDraws | None:
+        """The members' draws for the batch step (None when the block is disabled: it draws nothing)."""
+        if not self.params.enabled:
+            return None
+        kw = {} if block_steps is None else {"block_steps": block_steps}
+        return MemberDraws(generators, DRAWS_PER_STEP, draw_noise, **kw)
 
-        return None, self._noisy(position, inputs.quaternion, (wp, wq, wr), (fx, fy, fz), u, half_angle, math.sqrt)
-
-    def _noisy(self, position, quaternion, rates, force, u, half_angle, sqrt) -> SensorReadings:
+    def _noisy(self, position, quaternion, rates, force, u, ops) -> SensorReadings:
         """The readings for the twelve draws ``u`` (module docstring), written once for the scalar
-        path (floats, ``math``) and the batch path (arrays; ``half_angle`` member by member)."""
+        path (floats) and the batch path (member arrays)."""
         px, py, pz = position
         q1, q2, q3, q4 = quaternion
         wp, wq, wr = rates
@@ -187,13 +200,13 @@ class SensorBlock:
         a_pos, a_att, a_rate, a_acc = p.position_noise_m, self._attitude_noise_rad, p.rate_noise_radps, p.accel_noise_mps2
         position_m = (px + a_pos * u[0], py + a_pos * u[1], pz + a_pos * u[2])
         t1, t2, t3 = a_att * u[3], a_att * u[4], a_att * u[5]
-        k, d4 = half_angle(t1, t2, t3)
+        k, d4 = half_angle_terms(t1, t2, t3, ops)
         d1, d2, d3 = k * t1, k * t2, k * t3
         m1 = q4 * d1 + q1 * d4 + q2 * d3 - q3 * d2
         m2 = q4 * d2 + q2 * d4 + q3 * d1 - q1 * d3
         m3 = q4 * d3 + q3 * d4 + q1 * d2 - q2 * d1
         m4 = q4 * d4 - q1 * d1 - q2 * d2 - q3 * d3
-        norm = sqrt(m1 * m1 + m2 * m2 + m3 * m3 + m4 * m4)
+        norm = ops.sqrt(m1 * m1 + m2 * m2 + m3 * m3 + m4 * m4)
         quaternion_m = (m1 / norm, m2 / norm, m3 / norm, m4 / norm)
         rates_m = (wp + a_rate * u[6], wq + a_rate * u[7], wr + a_rate * u[8])
         force_m = (fx + a_acc * u[9], fy + a_acc * u[10], fz + a_acc * u[11])
@@ -210,10 +223,6 @@ class SensorBlock:
         n = px.shape[0]
         if rngs is None or len(rngs) != n:
             raise ValueError(f"batch step needs a sequence of {n} generators, one per member")
-        u = np.array([g.uniform(-1.0, 1.0, size=DRAWS_PER_STEP) for g in rngs]).T  # (12, N)
-
-        def half_angle(t1, t2, t3):
-            angle = np.sqrt(t1 * t1 + t2 * t2 + t3 * t3)
-            return np.array([_half_angle_terms(a) for a in angle.tolist()]).reshape(n, 2).T
-
-        return self._noisy((px, py, pz), (q1, q2, q3, q4), (wp, wq, wr), (fx, fy, fz), u, half_angle, np.sqrt)
+        draws = rngs if isinstance(rngs, MemberDraws) else self.member_draws(rngs, block_steps=1)
+        u = draws.next()  # (12, N)
+        return self._noisy((px, py, pz), (q1, q2, q3, q4), (wp, wq, wr), (fx, fy, fz), u, ARRAY)

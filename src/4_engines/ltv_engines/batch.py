@@ -11,7 +11,8 @@ leaves are (N,) arrays: the same blocks in the same order at the same rates (pla
 ``Navigator.step``, ``Guidance.step`` (phase manager, reference shaping, the Newton
 trim solve, the law (18)-(21)), the sensors, the wind and the PWPF are written with
 :mod:`ltv_plant.ops` and evaluate on floats or on member arrays.  The sensor and wind
-blocks draw each member's numbers from that member's own generators.
+blocks draw each member's numbers from that member's own generators, a block of ticks
+ahead (:class:`ltv_plant.draws.MemberDraws`: the same numbers in the same order).
 
 Bit-identity.  Member i of a batch gives the very bits of the scalar in-process engine
 flown with the same scenario and seed (and so of the ROS engine): every operation is
@@ -208,32 +209,41 @@ this threshold set to 0)."""
 
 
 def fly_batch(systems: Sequence[System], rngs: Sequence[dict], trajectory_every: int = 10,
-              progress: Callable | None = None) -> list[MemberResult]:
+              progress: Callable | None = None, trajectories: Sequence[bool] | None = None) -> list[MemberResult]:
     """Fly the members (``systems[i]`` with generators ``rngs[i]``, from :func:`ltv_assembly.build.build`) at once.
 
     Returns one :class:`MemberResult` per member, in input order.  ``progress(t, active, total)``
     is called every 250 ticks (per member when they fly one by one: fewer than ``SCALAR_BELOW``
-    members, or faults)."""
+    members, or faults).  ``trajectories[i]`` False: member i keeps no trajectory (an empty one;
+    a large campaign keeps only a few hundred); default: every member keeps its own."""
     n_total = len(systems)
     if n_total == 0:
         return []
     if len(rngs) != n_total:
         raise ValueError("one generator set per member")
+    want = np.ones(n_total, dtype=bool) if trajectories is None else np.array(trajectories, dtype=bool)
+    if want.shape != (n_total,):
+        raise ValueError("one trajectories flag per member")
     if n_total < SCALAR_BELOW or any(s.faults for s in systems):
-        return _fly_one_by_one(systems, rngs, trajectory_every, progress)
+        results = _fly_one_by_one(systems, rngs, trajectory_every, progress)
+        for r, w in zip(results, want.tolist()):
+            if not w:
+                r.trajectory = np.zeros((0, 4))
+        return results
     system = stack(systems)
     base = system.plant.period_s
     schedule = Schedule.of(system)
     members = np.arange(n_total)
-    rng_sens = [r["sensors"] for r in rngs]
-    rng_wind = [r["wind"] for r in rngs]
+    # each member's numbers from its own generators, drawn a block of ticks ahead (ltv_plant.draws)
+    rng_sens = system.sensors.member_draws([r["sensors"] for r in rngs])
+    rng_wind = system.wind.member_draws([r["wind"] for r in rngs])
 
     def drop(keep, ps, out, held, controls, max_acc, system, members, rng_sens, rng_wind):
         """Keep only the members at positions ``keep`` (they never interact: the others' bits are unchanged)."""
         ps, out, held_t, controls, max_acc = _take((ps, out, held.as_tuple(), controls, max_acc), keep)
-        idx = keep.tolist()
         return (ps, out, Held.from_tuple(held_t), controls, max_acc, _subset_system(system, keep), members[keep],
-                [rng_sens[j] for j in idx], [rng_wind[j] for j in idx])
+                rng_sens.take(keep) if rng_sens is not None else None,
+                rng_wind.take(keep) if rng_wind is not None else None)
 
     with np.errstate(all="ignore"):  # members that crash may produce inf/nan; they never touch the others
         ps = system.plant.initial_state(members=n_total)
@@ -268,8 +278,9 @@ def fly_batch(systems: Sequence[System], rngs: Sequence[dict], trajectory_every:
             max_acc = np.where(a > max_acc, a, max_acc)
             stop = out.landed | (t >= system.timeout_s)
             if k % trajectory_every == 0 or stop.any():
-                rec = np.ones_like(stop) if k % trajectory_every == 0 else stop
-                traj_rows.append((members[rec], t, x[0][rec], x[1][rec], x[2][rec]))
+                rec = want[members] if k % trajectory_every == 0 else stop & want[members]
+                if rec.any():
+                    traj_rows.append((members[rec], t, x[0][rec], x[1][rec], x[2][rec]))
             if progress is not None and k % 250 == 0:
                 progress(t, int(members.size), n_total)
             if stop.any():
@@ -288,6 +299,8 @@ def fly_batch(systems: Sequence[System], rngs: Sequence[dict], trajectory_every:
 
 
 def _attach_trajectories(results, rows, n_total) -> None:
+    for r in results:
+        r.trajectory = np.zeros((0, 4))
     if not rows:
         return
     idx = np.concatenate([r[0] for r in rows])

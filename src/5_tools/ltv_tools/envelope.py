@@ -202,7 +202,7 @@ def _fly_chunk(configs: Sequence[dict], progress=None) -> list[dict]:
     from ltv_engines.summary import summarise
 
     systems, rngs = build_members(configs[0], [0] * len(configs), disperse=False, configs=configs)
-    results = fly_batch(systems, rngs, trajectory_every=10 ** 9, progress=progress)
+    results = fly_batch(systems, rngs, progress=progress, trajectories=[False] * len(systems))
     out = []
     for c, s, r in zip(configs, systems, results):
         summ = summarise(c, s, r.flight_result(), "batch", 0)

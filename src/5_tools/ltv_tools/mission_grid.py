@@ -103,7 +103,8 @@ def plan_and_fly(grid: list[tuple[str, dict]], seeds=(0, 1, 2), chunk: int = 128
             part = jobs[a:a + chunk]
             systems, rngs = build_members(part[0][1], [s for _, _, s in part], disperse=True,
                                           configs=[c for _, c, _ in part])
-            for (m, cfg, s), sy, r in zip(part, systems, fly_batch(systems, rngs, trajectory_every=10 ** 9)):
+            flown = fly_batch(systems, rngs, trajectories=[False] * len(systems))
+            for (m, cfg, s), sy, r in zip(part, systems, flown):
                 summ = summarise(cfg, sy, r.flight_result(), "batch", s)
                 if r.error:
                     summ["status"] = "error"

@@ -204,7 +204,8 @@ def fly_chunk(cfg: dict, campaign_seed: int, members: Sequence[int], engine: str
     if engine == "batch":
         systems, rngs = build_members(cfg, seeds, disperse=True)
         cb = None if progress is None else (lambda t, active, total: progress(chunk_id, t))
-        results = fly_batch(systems, rngs, trajectory_every=trajectory_every, progress=cb)
+        results = fly_batch(systems, rngs, trajectory_every=trajectory_every, progress=cb,
+                            trajectories=[i < BEAM_MEMBERS for i in members])  # the only ones kept
         for sys_, res, seed, i in zip(systems, results, seeds, members):
             row = _row(cfg, sys_, res.flight_result(), seed, i, "batch")
             if res.error:
@@ -417,9 +418,18 @@ def chunks_of(runs: int, batch_size: int) -> list[list[int]]:
     return [list(range(a, min(a + batch_size, runs))) for a in range(0, runs, batch_size)]
 
 
+MAX_BATCH = 5000
+"""Members per chunk at most, by default.  A batch tick costs a fixed ~4 ms of numpy calls plus ~3 us
+per member (``tools/bench_mc.py``), so the larger the chunk the cheaper the member; a chunk holds a few
+kB per member (its trajectories only for the first BEAM_MEMBERS members of the campaign)."""
+
+
 def default_batch_size(runs: int, workers: int) -> int:
-    """One chunk per worker, at most 256 members (the batch engine's cost per member falls with the batch size)."""
-    return max(1, min(256, math.ceil(runs / max(1, workers))))
+    """One chunk per worker, at most :data:`MAX_BATCH` members; beyond that, the same number of chunks
+    for every worker, of equal size (the batch engine's cost per member falls with the batch size)."""
+    per_worker = math.ceil(runs / max(1, workers))
+    rounds = math.ceil(per_worker / MAX_BATCH)
+    return max(1, math.ceil(per_worker / max(1, rounds)))
 
 
 def connect(scheduler: str | None, workers: int):
@@ -452,12 +462,14 @@ def run_campaign(cfg: dict, runs: int, seed: int, out_dir: str | Path, engine: s
     check_arguments(runs, seed, workers, batch_size, None, engine)
     if scheduler and engine == "ros":
         raise CampaignError("--scheduler: the ros engine flies its graphs on this machine; use --engine batch")
-    batch_size = batch_size or default_batch_size(runs, workers)
     ccfg = campaign_config(cfg)
     out_dir = Path(out_dir)
     client = cluster = None
     if engine != "ros" and (scheduler or workers > 1):
         client, cluster = connect(scheduler, workers)  # before the folder: a bad address leaves nothing behind
+        if scheduler:  # the chunks are shared among the workers the scheduler has now
+            workers = max(1, len(client.scheduler_info().get("workers", {})))
+    batch_size = batch_size or default_batch_size(runs, workers)
     created = not out_dir.exists()
     t0 = time.perf_counter()
     bar = Progress(runs, f"mc {cfg['name']}", enabled=progress)

@@ -80,7 +80,7 @@ def add_parser(sub) -> None:
                    help="Dask worker processes of the local cluster (batch/inprocess) or graphs flown at a time (ros); "
                         "default 1 (no cluster)")
     p.add_argument("--batch-size", type=int, default=None,
-                   help="members per chunk (one chunk per task; default: runs/workers, at most 256)")
+                   help="members per chunk (one chunk per task; default: runs/workers, at most 5000, chunks of equal size)")
     p.add_argument("--scheduler", metavar="ADDRESS", help="an existing Dask scheduler, e.g. tcp://host:8786")
     p.add_argument("--only", type=int, metavar="I",
                    help="re-fly member I alone (same seed and dispersion) through the ROS graph and record its "
