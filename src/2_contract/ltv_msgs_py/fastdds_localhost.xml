@@ -32,5 +32,20 @@
         <useBuiltinTransports>false</useBuiltinTransports>
       </rtps>
     </participant>
+
+    <!--
+      Reliable writers announce what they hold every 50 ms (Fast DDS default: 3 s), so a sample
+      lost on the way (a full shared-memory port under load) is asked for again within ~50 ms;
+      in lockstep no later sample would reveal the gap, and the graph would wait up to 3 s
+      (longer than a 1 s GNC watchdog).
+    -->
+    <data_writer profile_name="ltv_reliable_writer" is_default_profile="true">
+      <times>
+        <heartbeatPeriod>
+          <sec>0</sec>
+          <nanosec>50000000</nanosec>
+        </heartbeatPeriod>
+      </times>
+    </data_writer>
   </profiles>
 </dds>

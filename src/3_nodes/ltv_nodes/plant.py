@@ -30,7 +30,7 @@ import math
 import sys
 import time
 
-from ltv_nodes.runtime import LOCKSTEP, LtvNode, TimingStats, main_for
+from ltv_nodes.runtime import LOCKSTEP, LtvNode, TimingStats, main_for, run_paced
 from ltv_msgs_py import contract
 from ltv_msgs_py.contract import COMMAND, FAULTS, STAMP_INDEX, STATUS, THRUSTERS, TRUTH, WIND, MalformedMessage
 from ltv_msgs_py.ros import (array_bytes, checked_tick, clock_bytes, pose_bytes, qos_profile, read_array_bytes,
@@ -437,12 +437,7 @@ class PlantNode(LtvNode):
 
         self.wait_for_late_readers()
         self.publish_tick()
-        timer = self.wall_timer(self.base_period, on_timer)
-        while not stop["flag"] and not finished["flag"]:
-            executor.spin_once(timeout_sec=0.1)
-            if self.monitor():
-                break
-        timer.cancel()
+        run_paced(executor, self.base_period, on_timer, lambda: stop["flag"] or finished["flag"], idle=self.monitor)
         self.monitor(force=True)
 
     def shutdown(self) -> None:

@@ -54,6 +54,7 @@ class TimingStats:
         import numpy as np
 
         p = np.array(self.periods)
+        np.save(f"/tmp/periods-{os.getpid()}.npy", p)
         jitter = np.abs(p - self.period_s)
         return {
             "samples": int(p.size),
@@ -63,6 +64,57 @@ class TimingStats:
             "jitter_max_ms": float(jitter.max() * 1e3),
             "missed_deadlines": int(np.sum(p > 1.5 * self.period_s)),
         }
+
+
+PACER_MARGIN_S = 0.0008
+"""How long before each real-time deadline :func:`run_paced` stops running callbacks and waits
+on the clock instead (a callback of the graph takes 0.2-0.7 ms of Python here)."""
+WAKE_UP_S = 0.0002
+"""How much later than asked ``time.sleep`` returns on these machines (measured: 0.14-0.25 ms, p1-p99);
+the pacer's sleep ends this much early so that the tick starts on its deadline.  Busy-waiting the
+last fraction instead was measured worse (p99 0.4 ms, max 8 ms: a spinning process loses its core)."""
+
+
+def run_paced(executor, period_s: float, tick, finished, idle=None, margin_s: float = PACER_MARGIN_S,
+              clock=time.perf_counter, sleep=time.sleep) -> None:
+    """Call ``tick()`` at the absolute wall-clock deadlines t0 + k ``period_s`` until ``finished()``
+    (or ``tick()`` returns False), servicing the executor's callbacks in between.
+
+    The real-time loop of the plant and the RCS.  An rclpy timer fires when the executor next
+    looks, after whatever callback is running, so its period wanders by milliseconds; here the
+    callbacks run only until ``margin_s`` before the deadline, the rest is slept (ending
+    :data:`WAKE_UP_S` early), and the tick starts on time.  A late tick is run at once; deadlines
+    missed by more than a period are skipped (as an rcl timer skips them): real time is kept and
+    ticks are lost (the node's TimingStats count them as missed deadlines).  ``idle()`` (True: stop) runs once
+    per period, half a period before the next deadline: after the tick's messages have gone
+    round the graph (a graph query right after a publish delays its delivery by milliseconds).
+    ``clock`` and ``sleep`` are the wall clock's (a test passes simulated ones)."""
+
+    def serve_until(t_end: float) -> bool:
+        while True:
+            remaining = t_end - clock()
+            if remaining <= 0.0:
+                return False
+            executor.spin_once(timeout_sec=remaining)
+            if finished():
+                return True
+
+    deadline = clock() + period_s
+    while not finished():
+        if idle is not None:
+            if serve_until(deadline - 0.5 * period_s) or idle():
+                return
+        if serve_until(deadline - margin_s):
+            return
+        spare = deadline - clock() - WAKE_UP_S
+        if spare > 0.0:
+            sleep(spare)
+        if tick() is False:
+            return
+        deadline += period_s
+        late = clock() - deadline
+        if late > period_s:  # deadlines missed by more than a period are skipped
+            deadline += math.floor(late / period_s) * period_s
 
 
 class LtvNode(Node):
@@ -133,11 +185,12 @@ class LtvNode(Node):
         if self.mode != LOCKSTEP and self.realtime_period_s is not None:
             self.timing = TimingStats(self.realtime_period_s)
 
-            def on_timer():
+            def on_tick():
                 self.timing.tick()
                 self.on_realtime_tick()
 
-            self.wall_timer(self.realtime_period_s, on_timer)
+            run_paced(executor, self.realtime_period_s, on_tick, lambda: stop["flag"])
+            return
         while not stop["flag"]:
             executor.spin_once(timeout_sec=0.1)
 

@@ -150,11 +150,13 @@ class SensorsNode(LtvNode):
         self.sensor_state, readings = self.sensors.step(t, self.sensor_state, SensorTruth(x[0:3], x[6:10], x[10:13], sf),
                                                         self.rngs["sensors"], self.rngs["faults"], faults=act)
         self.wind_applied = wind_out.velocity_local_mps
-        self.pub["wind"].publish(array_bytes(WIND, (t, *self.wind_applied, 1.0 if wind_out.turbulence_active else 0.0)))
+        # the GNC's inputs first: the GNC is next on the tick's chain, the plant needs the wind only
+        # once the GNC's command is in
         self.pub["imu"].publish(imu_bytes(t, readings.quaternion, readings.body_rates_radps,
                                           readings.specific_force_mps2))
         if readings.position_m is not None:  # None: a position dropout, the tick has no PoseStamped
             self.pub["pose"].publish(pose_bytes(t, readings.position_m, readings.quaternion))
+        self.pub["wind"].publish(array_bytes(WIND, (t, *self.wind_applied, 1.0 if wind_out.turbulence_active else 0.0)))
 
     def result(self) -> dict:
         out = super().result()

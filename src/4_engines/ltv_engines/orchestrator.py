@@ -268,11 +268,12 @@ def run_graph(cfg: dict, run_dir: Path, seed: int, mode: str = "lockstep", gnc: 
     procs: dict[str, subprocess.Popen] = {}
     handles = []
 
-    def start(name: str, argv: list[str] | str, shell: bool = False) -> None:
+    def start(name: str, argv: list[str] | str, shell: bool = False, beside_chain: bool = False) -> None:
         log = open(logs / f"{name}.log", "wb")
         handles.append(log)
+        niceness = OBSERVER_NICENESS if beside_chain and mode != "lockstep" else 0
         procs[name] = subprocess.Popen(argv, env=env, stdout=log, stderr=subprocess.STDOUT, shell=shell,
-                                       start_new_session=True, preexec_fn=_die_with_parent)
+                                       start_new_session=True, preexec_fn=lambda: _die_with_parent(niceness))
 
     def node_argv(name: str, extra: dict | None = None) -> list[str]:
         argv = [sys.executable, "-m", NODE_MODULES[name], "--ros-args"]
@@ -287,9 +288,9 @@ def run_graph(cfg: dict, run_dir: Path, seed: int, mode: str = "lockstep", gnc: 
     try:
         for name, spec in extras.items():  # observers first: they have discovered the graph when it starts
             spec = spec(run_dir) if callable(spec) else spec
-            start(name, spec, shell=isinstance(spec, str))
+            start(name, spec, shell=isinstance(spec, str), beside_chain=True)
         for name in order:
-            start(name, node_argv(name))
+            start(name, node_argv(name), beside_chain=name == "recorder")
         if gnc_cmd:
             start("gnc_external", gnc_cmd, shell=True)
         start("plant", node_argv("plant", plant_params))
@@ -321,11 +322,23 @@ def run_graph(cfg: dict, run_dir: Path, seed: int, mode: str = "lockstep", gnc: 
     return result
 
 
-def _die_with_parent() -> None:
+OBSERVER_NICENESS = 10
+"""Real-time mode: the recorder and the observers (the Rerun bridge) run this much nicer than the
+tick's chain (plant -> sensors -> GNC -> RCS), which they are beside, never on: on a machine with
+fewer cores than nodes they yield the CPU to the chain at each tick and catch up after (measured:
+docs/architecture.md, "Real-time mode").  Set before exec, so every thread of the process has it.
+Real-time scheduling classes (SCHED_FIFO) were tried and are not used: the nodes' DDS threads
+then starved the graph of a 2-core machine before the flight started."""
+
+
+def _die_with_parent(niceness: int = 0) -> None:
     """In the child: receive SIGTERM when the orchestrator dies, so no node outlives its run; and
     SIGINT back to its default (a shell starts background jobs with SIGINT ignored, which the
-    nodes would inherit: the orchestrator's SIGINT, the graceful stop, would then do nothing)."""
+    nodes would inherit: the orchestrator's SIGINT, the graceful stop, would then do nothing);
+    ``niceness`` added to the child's (all its threads')."""
     signal.signal(signal.SIGINT, signal.SIG_DFL)
+    if niceness:
+        os.nice(niceness)
     try:
         import ctypes
 

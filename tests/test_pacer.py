@@ -1,0 +1,86 @@
+"""The real-time pacer (ltv_nodes.runtime.run_paced) on a simulated clock: the ticks start on the
+absolute deadlines t0 + k T whatever the callbacks in between take, a late tick runs at once and
+deadlines missed by more than a period are skipped, the idle hook runs once per period half a
+period before the deadline, and the loop stops when asked.  A simulated clock makes these exact
+(no timing in a test); the measured jitter of the real loop is a benchmark (README)."""
+from __future__ import annotations
+
+import pytest
+
+from ltv_nodes.runtime import PACER_MARGIN_S, WAKE_UP_S, run_paced
+
+T = 0.02
+
+
+class World:
+    """A wall clock that moves only when the loop waits or works."""
+
+    def __init__(self, callback_s: float = 0.0007, oversleep_s: float = WAKE_UP_S):
+        self.now = 100.0
+        self.callback_s, self.oversleep_s = callback_s, oversleep_s
+        self.callbacks = 0
+
+    def clock(self) -> float:
+        return self.now
+
+    def sleep(self, s: float) -> None:
+        self.now += s + self.oversleep_s  # the OS wakes the sleeper a little late
+
+    def spin_once(self, timeout_sec: float) -> None:
+        # a callback is ready after a third of the time asked for, and runs to its end (it may overrun)
+        self.now += min(timeout_sec, timeout_sec / 3.0 + self.callback_s)
+        self.callbacks += 1
+
+
+def fly(world: World, ticks: int, tick_s=lambda i: 0.001, idle=None):
+    starts = []
+
+    def tick():
+        starts.append(world.now)
+        world.now += tick_s(len(starts) - 1)
+        return len(starts) < ticks
+
+    t0 = world.now
+    run_paced(world, T, tick, lambda: False, idle=idle, clock=world.clock, sleep=world.sleep)
+    return t0, starts
+
+
+def test_ticks_start_on_their_deadlines_whatever_the_callbacks_take():
+    world = World()
+    t0, starts = fly(world, 50)
+    assert len(starts) == 50 and world.callbacks > 50  # the callbacks were served between the ticks
+    for k, t in enumerate(starts, start=1):
+        assert t == pytest.approx(t0 + k * T, abs=1e-9)  # no drift: absolute deadlines
+
+
+def test_a_callback_that_overruns_the_margin_makes_the_tick_late_by_its_overrun_only():
+    world = World(callback_s=PACER_MARGIN_S + 0.003)  # callbacks longer than the margin
+    t0, starts = fly(world, 20)
+    lateness = [t - (t0 + k * T) for k, t in enumerate(starts, start=1)]
+    assert all(-1e-9 <= x <= 0.003 + 1e-9 for x in lateness)
+    assert starts[-1] < t0 + 21 * T  # still on the grid after 20 periods
+
+
+def test_a_late_tick_runs_at_once_and_deadlines_missed_by_more_than_a_period_are_skipped():
+    world = World()
+    # the fourth tick (deadline k = 4) takes 2.5 periods: deadlines 5 and 6 pass during it
+    t0, starts = fly(world, 8, tick_s=lambda i: 2.5 * T if i == 3 else 0.001)
+    ks = [(t - t0) / T for t in starts]
+    assert ks[:4] == pytest.approx([1, 2, 3, 4])
+    # tick 4 (k = 4) ends at k = 6.5: deadline 5 is 1.5 periods past (skipped), 6 is 0.5 past (run at once)
+    assert ks[4] == pytest.approx(6.5, abs=1e-6)
+    assert ks[5:] == pytest.approx([7, 8, 9])
+
+
+def test_idle_runs_once_per_period_half_a_period_before_the_deadline_and_stops_the_loop():
+    world = World()
+    calls = []
+
+    def idle():
+        calls.append(world.now)
+        return len(calls) == 6  # the sixth call asks the loop to stop
+
+    t0, starts = fly(world, 100, idle=idle)
+    assert len(starts) == 5 and len(calls) == 6
+    for k, t in enumerate(calls, start=1):
+        assert t0 + (k - 0.5) * T - 1e-9 <= t < t0 + k * T - PACER_MARGIN_S
