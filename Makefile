@@ -51,6 +51,10 @@ test: $(STAMP)
 
 bench: $(STAMP)
 	$(VENV)/bin/python tools/bench_plant.py
+	$(VENV)/bin/python tools/bench_mc.py --big 10000
+	$(ROS_LOCAL_ENV) $(VENV)/bin/python tools/bench_graph.py --no-c-gnc
+	$(ROS_LOCAL_ENV) $(VENV)/bin/python tools/bench_graph.py scenarios/case2.yaml --no-c-gnc
+	$(ROS_LOCAL_ENV) $(VENV)/bin/python tools/bench_graph.py --realtime
 
 clean:
 	rm -rf $(VENV) runs/

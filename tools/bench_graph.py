@@ -1,6 +1,6 @@
 """Benchmark of the ROS 2 graph in lockstep: real-time factor and where a tick's time goes.
 
-    .venv/bin/python tools/bench_graph.py [SCENARIO] [--runs N] [--no-c-gnc]
+    .venv/bin/python tools/bench_graph.py [SCENARIO] [--runs N] [--no-c-gnc] [--realtime]
 
 Flies the scenario with the built-in Python GNC and with the C GNC of
 examples/c_gnc (built here with CMake), alternately, and prints both lockstep
@@ -11,6 +11,9 @@ node measured (``node-*.json``: wall time inside its callbacks, the plant's
 physics and publishing time) and prints a per-tick breakdown.  What is not
 inside any callback on the critical path is message transport and executor
 overhead (DDS delivery, waking the next process).
+
+``--realtime`` instead flies the real-time mode (the scenario's mission at 60 m, about 21 s of
+wall time per run) and prints every node's timer jitter, the GNC's against its goal.
 """
 from __future__ import annotations
 
@@ -20,6 +23,8 @@ import subprocess
 import sys
 import tempfile
 from pathlib import Path
+
+from bench_goals import verdict  # tools/, the script's folder
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -63,12 +68,32 @@ def fly(scenario: str, label: str, run: int, gnc_cmd: str | None = None) -> floa
     return rtf
 
 
+def realtime(scenario: str, runs: int) -> None:
+    """Real-time mode flights (a 60 m hop); prints the jitter of each node's period, p99 of the GNC vs the goal."""
+    for run in range(1, runs + 1):
+        with tempfile.TemporaryDirectory() as tmp:
+            out = Path(tmp) / "run"
+            subprocess.run([sys.executable, "-m", "ltv.cli", "run", scenario, "--mode", "realtime", "--set",
+                            "mission.altitude_m=60", "--out", str(out), "--quiet"], cwd=ROOT, check=True,
+                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+            timing = json.loads((out / "summary.json").read_text())["timing"]
+        print(f"real-time run {run}: " + "; ".join(
+            f"{n} p50 {v['jitter_p50_ms']:.2f} p99 {v['jitter_p99_ms']:.2f} max {v['jitter_max_ms']:.2f} ms, "
+            f"{v['missed_deadlines']} missed" for n, v in timing.items()))
+        print(f"  GNC jitter p99 {timing['gnc']['jitter_p99_ms']:.2f} ms "
+              f"{verdict('real-time GNC jitter p99 ms', timing['gnc']['jitter_p99_ms'])}")
+
+
 def main() -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("scenario", nargs="?", default="scenarios/case1.yaml")
     ap.add_argument("--runs", type=int, default=1)
     ap.add_argument("--no-c-gnc", action="store_true", help="only the built-in Python GNC")
+    ap.add_argument("--realtime", action="store_true", help="the real-time mode's jitter instead (60 m hop)")
     args = ap.parse_args()
+    if args.realtime:
+        realtime(args.scenario, args.runs)
+        return 0
     with tempfile.TemporaryDirectory() as build:
         exe = None if args.no_c_gnc else build_c_gnc(Path(build))
         results: dict[str, list[float]] = {"built-in Python GNC": [], "C GNC (examples/c_gnc)": []}
@@ -79,7 +104,9 @@ def main() -> int:
     print(f"lockstep real-time factor, {args.scenario} (mean of {args.runs} run(s) each, this machine):")
     for label, rtfs in results.items():
         if rtfs:
-            print(f"  {label:<26s} {sum(rtfs) / len(rtfs):6.1f}x   runs: " + ", ".join(f"{r:.1f}x" for r in rtfs))
+            mean = sum(rtfs) / len(rtfs)
+            goal = f"  {verdict('ROS lockstep real-time factor', mean)}" if label.startswith("built-in") else ""
+            print(f"  {label:<26s} {mean:6.1f}x   runs: " + ", ".join(f"{r:.1f}x" for r in rtfs) + goal)
     return 0
 
 

@@ -38,22 +38,9 @@ from ltv_engines.inprocess import fly  # noqa: E402
 from ltv_assembly.scenario import load  # noqa: E402
 from ltv_plant import ops  # noqa: E402
 
+from bench_goals import verdict  # noqa: E402  (tools/, the script's folder)
+
 CASE1 = ROOT / "scenarios" / "case1.yaml"
-
-# The speed goals of issue 14 (benchmarks, not tests): each figure is printed against its goal.
-GOALS = {
-    "in-process real-time factor": (300.0, ">="),
-    "batch us per member-tick at 1000 members": (2.0, "<="),
-    "500-member campaign, 2 workers, wall s": (8.0, "<="),
-    "10000-member campaign wall s": (120.0, "<="),
-}
-
-
-def verdict(name: str, value: float) -> str:
-    goal, sense = GOALS[name]
-    ok = value >= goal if sense == ">=" else value <= goal
-    return f"[goal {sense} {goal:g}: {'met' if ok else 'MISSED'}]"
-
 
 def single_flight(flights: int) -> float:
     cfg = load(CASE1)

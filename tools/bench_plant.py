@@ -24,6 +24,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from bench_goals import verdict  # noqa: E402  (tools/, the script's folder)
 from ltv_plant.dynamics import Controls, PlantModel, derivatives  # noqa: E402
 from ltv_plant.integrator import rk4_step  # noqa: E402
 from ltv_plant.ops import SCALAR  # noqa: E402
@@ -93,7 +94,8 @@ def main(argv=None) -> int:
           f"{sim_t / wall:17.0f}x")
     print()
     print(f"  case 1 flight: {sim_t:.2f} s of flight in {wall:.3f} s wall ({ticks} ticks), "
-          f"real-time factor {sim_t / wall:.0f}x; plant share ~{100 * t_step * ticks / wall:.0f} %")
+          f"real-time factor {sim_t / wall:.0f}x {verdict('in-process real-time factor', sim_t / wall)}; "
+          f"plant share ~{100 * t_step * ticks / wall:.0f} %")
     if td is not None:
         print(f"  touchdown at T = {td.time_s:.2f} s, V = {abs(td.state[4]):.3f} m/s")
     return 0
