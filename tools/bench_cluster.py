@@ -9,7 +9,7 @@ the ``ltv mc`` process (the members are streamed: it must not grow with N).
 
     .venv/bin/python tools/bench_cluster.py [--runs 100000] [--workers 2] [--batch-size N]
 
-The issue 14 figure is ``--runs 100000``; on a 2-core machine that takes hours, so smaller
+The issue 14 figure is ``--runs 100000`` (on this 2-core machine: README, "Speed"); smaller
 ``--runs`` print the measured rate and the 100,000-member time it implies (labelled as such).
 """
 from __future__ import annotations

@@ -271,22 +271,50 @@ SEED_RULE = f"member i flies with seed = S * {SEED_STRIDE} + i (ltv_tools.montec
 # ----------------------------------------------------------------------------- progress
 
 class Progress:
-    """A one-line text progress bar on stderr."""
+    """A one-line text progress bar on stderr, with an ETA.
 
-    def __init__(self, total: int, label: str, stream=None, enabled: bool = True):
+    ``chunk_sizes`` (chunk id -> members): the ETA then counts the chunks in flight too, each
+    as far as its simulated time has gone through the mean flight of the members finished so far
+    (a 5000-member chunk is a twentieth of a 100,000-member campaign; without this the ETA
+    would wait for whole chunks and overstate the time left by up to a chunk's duration)."""
+
+    def __init__(self, total: int, label: str, stream=None, enabled: bool = True,
+                 chunk_sizes: dict[int, int] | None = None, clock=time.perf_counter):
         # sys.stderr looked up now, not when the module was imported (it may have been replaced since)
         self.total, self.label, self.enabled = total, label, enabled
         self.stream = sys.stderr if stream is None else stream
+        self.chunk_sizes = dict(chunk_sizes or {})
+        self.clock = clock
         self.done = 0
         self.failed = 0
         self.flying: dict[int, float] = {}
-        self.t0 = time.perf_counter()
+        self.t0 = clock()
         self._last = 0.0
+        self._flight_s = [0.0, 0]  # sum and count of the finished members' simulated flight times
 
     def member_done(self, rows: Sequence[dict]) -> None:
         self.done += len(rows)
         self.failed += sum(1 for r in rows if r["status"] != "landed")
+        times = [r["sim_time_s"] for r in rows if r.get("sim_time_s") is not None]
+        self._flight_s[0] += sum(times)
+        self._flight_s[1] += len(times)
         self.show(force=True)
+
+    def members_equivalent(self) -> float:
+        """Members done, plus the fraction flown of each chunk in flight (when its size is known)."""
+        total_s, n = self._flight_s
+        if not n or not total_s:
+            return float(self.done)
+        mean_s = total_s / n
+        flying = sum(self.chunk_sizes.get(c, 0) * min(1.0, t / mean_s) for c, t in self.flying.items())
+        return min(float(self.total), self.done + flying)
+
+    def eta_s(self) -> float | None:
+        """Seconds left at the rate so far (None before the first finished member, or at the end)."""
+        done = self.members_equivalent()
+        if not 0 < self.done < self.total or done <= 0.0:
+            return None
+        return (self.clock() - self.t0) * (self.total - done) / done
 
     def chunk_time(self, chunk: int, t: float | None) -> None:
         if t is None:
@@ -298,14 +326,15 @@ class Progress:
     def show(self, force: bool = False) -> None:
         if not self.enabled:
             return
-        now = time.perf_counter()
+        now = self.clock()
         if not force and now - self._last < 0.25:
             return
         self._last = now
         width = 30
         filled = int(width * self.done / self.total) if self.total else width
         elapsed = now - self.t0
-        eta = f", ETA {elapsed * (self.total - self.done) / self.done:5.0f} s" if 0 < self.done < self.total else ""
+        eta_s = self.eta_s()
+        eta = f", ETA {eta_s:5.0f} s" if eta_s is not None else ""
         fly = ""
         if self.flying:
             ts = sorted(self.flying.values())
@@ -472,7 +501,8 @@ def run_campaign(cfg: dict, runs: int, seed: int, out_dir: str | Path, engine: s
     batch_size = batch_size or default_batch_size(runs, workers)
     created = not out_dir.exists()
     t0 = time.perf_counter()
-    bar = Progress(runs, f"mc {cfg['name']}", enabled=progress)
+    sizes = {} if engine == "ros" else {cid: len(m) for cid, m in enumerate(chunks_of(runs, batch_size))}
+    bar = Progress(runs, f"mc {cfg['name']}", enabled=progress, chunk_sizes=sizes)
     stream = None
     try:
         out_dir.mkdir(parents=True, exist_ok=True)
