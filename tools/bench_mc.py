@@ -42,6 +42,7 @@ from bench_goals import verdict  # noqa: E402  (tools/, the script's folder)
 
 CASE1 = ROOT / "scenarios" / "case1.yaml"
 
+
 def single_flight(flights: int) -> float:
     cfg = load(CASE1)
     best = math.inf

@@ -103,7 +103,7 @@ from typing import Any, NamedTuple, Sequence
 
 import numpy as np
 
-from .draws import MemberDraws
+from .draws import BLOCK_STEPS, MemberDraws
 from .faults import FaultSchedule, gust_velocity
 
 TURBULENCE_DRAWS_PER_STEP = 3
@@ -315,12 +315,11 @@ class WindBlock:
                 out = out._replace(velocity_local_mps=(v[0] + g[0], v[1] + g[1], v[2] + g[2]))
         return state, out
 
-    def member_draws(self, generators: Sequence[Any], block_steps: int | None = None) -> MemberDraws | None:
+    def member_draws(self, generators: Sequence[Any], block_steps: int = BLOCK_STEPS) -> MemberDraws | None:
         """The members' draws for the batch step (None without turbulence: nothing is drawn)."""
         if not self.params.turbulence_enabled:
             return None
-        kw = {} if block_steps is None else {"block_steps": block_steps}
-        return MemberDraws(generators, TURBULENCE_DRAWS_PER_STEP, draw_turbulence, **kw)
+        return MemberDraws(generators, TURBULENCE_DRAWS_PER_STEP, draw_turbulence, block_steps)
 
     def _step(self, t, state, inputs, rng):
         altitude = inputs.altitude_m

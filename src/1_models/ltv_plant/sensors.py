@@ -58,7 +58,7 @@ from typing import Any, NamedTuple, Sequence
 
 import numpy as np
 
-from .draws import MemberDraws
+from .draws import BLOCK_STEPS, MemberDraws
 from .faults import FaultSchedule, apply_sensors, sensor_initial_state
 from .ops import ARRAY, SCALAR
 
@@ -182,12 +182,11 @@ class SensorBlock:
         u = draw_noise(rng, DRAWS_PER_STEP).tolist()
         return None, self._noisy(position, inputs.quaternion, (wp, wq, wr), (fx, fy, fz), u, SCALAR)
 
-    def member_draws(self, generators: Sequence[Any], block_steps: int | None = None) -> MemberDraws | None:
+    def member_draws(self, generators: Sequence[Any], block_steps: int = BLOCK_STEPS) -> MemberDraws | None:
         """The members' draws for the batch step (None when the block is disabled: it draws nothing)."""
         if not self.params.enabled:
             return None
-        kw = {} if block_steps is None else {"block_steps": block_steps}
-        return MemberDraws(generators, DRAWS_PER_STEP, draw_noise, **kw)
+        return MemberDraws(generators, DRAWS_PER_STEP, draw_noise, block_steps)
 
     def _noisy(self, position, quaternion, rates, force, u, ops) -> SensorReadings:
         """The readings for the twelve draws ``u`` (module docstring), written once for the scalar

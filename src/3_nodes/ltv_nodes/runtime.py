@@ -54,7 +54,6 @@ class TimingStats:
         import numpy as np
 
         p = np.array(self.periods)
-        np.save(f"/tmp/periods-{os.getpid()}.npy", p)
         jitter = np.abs(p - self.period_s)
         return {
             "samples": int(p.size),

@@ -299,9 +299,7 @@ def fly_batch(systems: Sequence[System], rngs: Sequence[dict], trajectory_every:
 
 
 def _attach_trajectories(results, rows, n_total) -> None:
-    for r in results:
-        r.trajectory = np.zeros((0, 4))
-    if not rows:
+    if not rows:  # every member keeps the empty trajectory it was created with
         return
     idx = np.concatenate([r[0] for r in rows])
     t = np.concatenate([np.full(r[0].shape, r[1]) for r in rows])

@@ -325,8 +325,8 @@ def run_graph(cfg: dict, run_dir: Path, seed: int, mode: str = "lockstep", gnc: 
 OBSERVER_NICENESS = 10
 """Real-time mode: the recorder and the observers (the Rerun bridge) run this much nicer than the
 tick's chain (plant -> sensors -> GNC -> RCS), which they are beside, never on: on a machine with
-fewer cores than nodes they yield the CPU to the chain at each tick and catch up after (measured:
-docs/architecture.md, "Real-time mode").  Set before exec, so every thread of the process has it.
+fewer cores than nodes they yield the CPU to the chain at each tick and catch up after (jitter
+measured: README, "Speed").  Set before exec, so every thread of the process has it.
 Real-time scheduling classes (SCHED_FIFO) were tried and are not used: the nodes' DDS threads
 then starved the graph of a 2-core machine before the flight started."""
 

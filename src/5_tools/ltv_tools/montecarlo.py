@@ -312,7 +312,7 @@ class Progress:
     def eta_s(self) -> float | None:
         """Seconds left at the rate so far (None before the first finished member, or at the end)."""
         done = self.members_equivalent()
-        if not 0 < self.done < self.total or done <= 0.0:
+        if not 0 < self.done < self.total:
             return None
         return (self.clock() - self.t0) * (self.total - done) / done
 
