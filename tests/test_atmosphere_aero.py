@@ -14,7 +14,6 @@ import pytest
 from ltv_plant.aero import sphere_cd
 from ltv_plant.atmosphere import density, density_viscosity, viscosity
 from ltv_plant.dynamics import IDX, Controls, PlantModel, derivatives, loads
-from ltv_plant.ops import ARRAY, SCALAR
 from ltv_plant.plant import InitialConditions, Plant
 from ltv_plant.vehicle import VehicleParams
 
@@ -71,11 +70,9 @@ def test_isa_formula_and_clamp_below_the_pad():
         mu = 1.458e-6 * t ** 1.5 / (t + 110.4)
         assert density_viscosity(h) == pytest.approx((rho, mu), rel=1e-12)
     assert density_viscosity(-50.0) == density_viscosity(0.0)
-    # density decreases monotonically with altitude; the array path agrees with the scalar one
-    hs = np.linspace(-10.0, 3000.0, 50)
-    rho_a, mu_a = density_viscosity(hs, ARRAY)
+    # density decreases monotonically with altitude
+    rho_a = np.array([density_viscosity(float(h))[0] for h in np.linspace(-10.0, 3000.0, 50)])
     assert np.all(np.diff(rho_a[1:]) < 0.0)
-    np.testing.assert_allclose(rho_a, [density_viscosity(float(h))[0] for h in hs], rtol=1e-14)
 
 
 # --------------------------------------------------------------------------- drag coefficient
@@ -93,9 +90,6 @@ def test_cd_is_the_morrison_formula_and_is_clamped():
         assert sphere_cd(re) == pytest.approx(top, rel=1e-12)
     for re in (0.0, 1e-6, 0.5):
         assert sphere_cd(re) == pytest.approx(morrison(1.0), rel=1e-12)
-    # the array path agrees
-    res = np.geomspace(0.1, 1e7, 64)
-    np.testing.assert_allclose(sphere_cd(res, ARRAY), [sphere_cd(float(r)) for r in res], rtol=1e-13)
 
 
 def test_drag_crisis_slope_matches_the_papers_regression_loosely():
@@ -141,7 +135,7 @@ def test_drag_opposes_the_air_relative_velocity(cd_scale):
         w = rng.normal(scale=3.0, size=3)
         q = _random_quat(rng)
         x = _state((1.0, y, -2.0), v, q)
-        aero_body, thrust, _, sf, acc, *_ = loads(x, Controls(0.0, 0.0, 0.0, 0.0, *w), model, SCALAR)
+        aero_body, thrust, _, sf, acc, *_ = loads(x, Controls(0.0, 0.0, 0.0, 0.0, *w), model)
         assert thrust == (0.0, 0.0, 0.0)
         vr = v - w
         hg = 6356766.0 * y / (6356766.0 + y)
@@ -168,12 +162,12 @@ def test_wind_equal_to_the_vehicle_velocity_gives_no_aero_force():
     for _ in range(10):
         v = tuple(rng.normal(scale=10.0, size=3))
         x = _state((0.0, 300.0, 0.0), v, _random_quat(rng))
-        aero, _, moment, *_ = loads(x, Controls(0.0, 0.0, 0.0, 0.0, *v), model, SCALAR)
+        aero, _, moment, *_ = loads(x, Controls(0.0, 0.0, 0.0, 0.0, *v), model)
         assert aero == (0.0, 0.0, 0.0) and moment == (0.0, 0.0, 0.0)
-        d = derivatives(x, Controls(0.0, 0.0, 0.0, 0.0, *v), model, SCALAR)
+        d = derivatives(x, Controls(0.0, 0.0, 0.0, 0.0, *v), model)
         assert (d[IDX["vx"]], d[IDX["vy"]], d[IDX["vz"]]) == pytest.approx((0.0, -9.80665, 0.0), abs=1e-15)
     # and the same state in still air does feel a force
-    aero, *_ = loads(x, Controls(0.0, 0.0, 0.0, 0.0), model, SCALAR)
+    aero, *_ = loads(x, Controls(0.0, 0.0, 0.0, 0.0), model)
     assert np.linalg.norm(aero) > 1.0
 
 
@@ -183,7 +177,7 @@ def test_aero_moments_follow_eq24():
     rng = np.random.default_rng(5)
     for _ in range(20):
         x = _state((0.0, rng.uniform(0, 2000), 0.0), rng.normal(scale=10.0, size=3), _random_quat(rng))
-        (xa, ya, za), _, (l, m, n), *_ = loads(x, Controls(0.0, 0.0, 0.0, 0.0), model, SCALAR)
+        (xa, ya, za), _, (l, m, n), *_ = loads(x, Controls(0.0, 0.0, 0.0, 0.0), model)
         assert l == 0.0
         assert m == pytest.approx(-X_F * za, rel=1e-14, abs=1e-15)
         assert n == pytest.approx(X_F * ya, rel=1e-14, abs=1e-15)
@@ -213,7 +207,7 @@ def test_focus_ahead_of_the_cm_is_statically_unstable(focus, unstable):
     s = plant.initial_state()
     assert _angle_of_attack(s.x) == pytest.approx(a0, abs=1e-12)
     # initial pitch acceleration: N = x_F Y^A with Y^A = -k v_body, v_body = -V sin(alpha) < 0
-    d = derivatives(s.x, Controls(0.0, 0.0, 0.0, 0.0), plant.model, SCALAR)
+    d = derivatives(s.x, Controls(0.0, 0.0, 0.0, 0.0), plant.model)
     assert (d[IDX["r"]] > 0.0) == unstable  # r > 0: nose from +Y towards -X, away from the velocity
     rho, mu = density_viscosity(500.0)
     k = 0.5 * rho * S_REF * morrison(rho * v0 * D / mu) * v0

@@ -2,6 +2,11 @@
 20-member batch campaign of case 1 give, to the last bit, the touchdown, the final state and the
 campaign rows recorded before the move (tests/data/golden_before_layering.json, float.hex).
 
+Re-established once since (issue 14), when the plant's equations and the trim became compiled
+kernels whose exp/log/sin/cos/atan2 are the C library's instead of numpy's (ltv_plant.jit): case 1
+kept every bit; case 2 and the campaign moved in the last bits only (case 2: touchdown 2.8e-14 s,
+positions 7e-13 m, velocities 2e-16 m/s apart; campaign rows within 1.3e-13 relative).
+
 The other tests show that every engine agrees with the in-process one bit for bit, so these
 numbers pin all engines.  A deliberate change of the physics or the GNC must regenerate the file
 (run this module as a script: ``python tests/test_bit_identity.py > tests/data/...``) and say so."""

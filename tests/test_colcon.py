@@ -75,6 +75,7 @@ FASTDDS_PROFILE = ROOT / "src" / "2_contract" / "ltv_msgs_py" / "fastdds_localho
 EXTERNAL_KEYS = {
     "numpy": "python3-numpy",
     "scipy": "python3-scipy",
+    "numba": "python3-numba",  # the compiled kernels of ltv_plant.jit (interpreted without it)
     "yaml": "python3-yaml",
     "matplotlib": "python3-matplotlib",
     "rclpy": "rclpy",
@@ -360,7 +361,7 @@ def test_third_party_imports_have_their_rosdep_keys(pkg):
 
 @pytest.mark.parametrize("pkg", MODEL_PACKAGES)
 def test_model_packages_depend_on_numpy_scipy_and_models_only(pkg):
-    allowed = {"python3-numpy", "python3-scipy"} | set(MODEL_PACKAGES)
+    allowed = {"python3-numpy", "python3-scipy", "python3-numba"} | set(MODEL_PACKAGES)
     assert exec_depends(pkg) <= allowed, f"{pkg}: {sorted(exec_depends(pkg) - allowed)}"
     assert "rclpy" not in third_party_imports(pkg)
 

@@ -18,7 +18,6 @@ import pytest
 
 from ltv_plant.dynamics import IDX, Controls, PlantModel, derivatives
 from ltv_plant.integrator import rk4_step
-from ltv_plant.ops import SCALAR
 from ltv_plant.plant import InitialConditions, Plant
 
 
@@ -72,7 +71,7 @@ def _x0():
 
 
 def _integrate(h, t_end=SEGMENT_S, watch=False):
-    f = lambda s: derivatives(s, CONTROLS, MODEL, SCALAR)  # noqa: E731
+    f = lambda s: derivatives(s, CONTROLS, MODEL)  # noqa: E731
     n = round(t_end / h)
     assert abs(n * h - t_end) < 1e-12
     s = _x0()

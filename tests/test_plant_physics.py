@@ -21,7 +21,6 @@ import numpy as np
 import pytest
 
 from ltv_plant.dynamics import IDX, Controls, PlantModel, derivatives, loads
-from ltv_plant.ops import SCALAR
 from ltv_plant.plant import InitialConditions, Plant
 from ltv_plant.quaternion import rotation_body_to_local, rotation_local_to_body
 from ltv_plant.vehicle import VehicleParams
@@ -143,7 +142,7 @@ def test_default_initial_throttle_is_the_hover_trim():
 def test_hover_throttle_gives_zero_acceleration(aero):
     hover = M0 * G0 / T0
     x = (0.0, 20.0, 0.0, 0.0, 0.0, 0.0, *NOSE_UP, 0.0, 0.0, 0.0, M0, hover, 0.0, 0.0)
-    d = derivatives(x, Controls(hover, 0.0, 0.0, 0.0), PlantModel(aerodynamics=aero), SCALAR)
+    d = derivatives(x, Controls(hover, 0.0, 0.0, 0.0), PlantModel(aerodynamics=aero))
     for name in ("vx", "vy", "vz", "p", "q", "r", "throttle", "gimbal_n", "gimbal_m"):
         assert abs(d[IDX[name]]) < 1e-12, name
     assert d[IDX["mass"]] == pytest.approx(-hover * T0 / (ISP * G0), rel=1e-14)
@@ -290,13 +289,13 @@ def test_burnout_stops_the_thrust_at_the_dry_mass():
     u = Controls(1.0, 0.0, 0.0, 0.0)
     before, _ = fly(plant, plant.initial_state(), u, 131.0)
     assert math.isnan(before.fuel_out_time_s)
-    assert loads(before.x, u, plant.model, SCALAR)[7] == pytest.approx(T0)
+    assert loads(before.x, u, plant.model)[7] == pytest.approx(T0)
     s, _ = fly(plant, before, u, 140.0)
     h = plant.dt_s
     assert t_b - 1e-9 <= s.fuel_out_time_s <= t_b + h  # within one substep (the split step gives ~1e-11)
     assert s.fuel_out_time_s == pytest.approx(t_b, abs=1e-6)
     assert s.x[IDX["mass"]] == M_DRY
-    out_loads = loads(s.x, u, plant.model, SCALAR)
+    out_loads = loads(s.x, u, plant.model)
     assert out_loads[7] == 0.0 and out_loads[1] == (0.0, 0.0, 0.0)
     _, out = plant.step(s.t, s, u)
     assert out.thrust_n == 0.0
@@ -315,7 +314,7 @@ def test_mass_properties_are_linear_in_mass_between_table12_rows():
         xcm = XCM0 + s * (XCM1 - XCM0)
         inertia = [i0 + s * (i1 - i0) for i0, i1 in zip(INERTIA_FULL, INERTIA_DRY)]
         x = (0, 10, 0, 0, 0, 0, *NOSE_UP, 0.0, 0.0, 0.0, m, 1.0, 0.05, 0.0)
-        _, _, moment, _, _, (ia, ib, ic), _, _ = loads(x, OFF, model, SCALAR)
+        _, _, moment, _, _, (ia, ib, ic), _, _ = loads(x, OFF, model)
         assert (ia, ib, ic) == pytest.approx(inertia, rel=1e-14)
         # x_T = x_cm - l from the thrust moment N = x_T Y^T, Y^T = -T0 sin(0.05)
         assert moment[2] / (-T0 * math.sin(0.05)) == pytest.approx(xcm - L_REF, rel=1e-12)
@@ -336,12 +335,12 @@ def test_tvc_moment_signs_and_values_follow_eq26_28(mass):
 
     # positive delta_n alone: Y^T = -T sin(dn) < 0, N = x_T Y^T > 0, r-dot > 0 (pitch up)
     x = (*base, dt, abs(dn), 0.0)
-    xa, thrust, (l, m, n), *_ = loads(x, OFF, model, SCALAR)
+    xa, thrust, (l, m, n), *_ = loads(x, OFF, model)
     yt = -dt * T0 * math.sin(abs(dn))
     assert thrust == pytest.approx((dt * T0 * math.cos(abs(dn)), yt, 0.0), abs=1e-12)
     assert n == pytest.approx(x_t * yt, rel=1e-12) and n > 0.0
     assert l == 0.0 and m == pytest.approx(0.0, abs=1e-12)
-    d = derivatives(x, OFF, model, SCALAR)
+    d = derivatives(x, OFF, model)
     assert d[IDX["r"]] == pytest.approx(x_t * yt / c, rel=1e-12) and d[IDX["r"]] > 0.0
     # r > 0 turns the nose from local +Y towards local -X (theta grows past 90 deg): dq3/dt = q4 r / 2 > 0
     # and the thrust pushes the CM towards +X (body -y = local +X at theta = 90 deg)
@@ -349,16 +348,16 @@ def test_tvc_moment_signs_and_values_follow_eq26_28(mass):
 
     # positive delta_m alone: Z^T = T sin(dm) > 0, M = -x_T Z^T > 0, q-dot > 0
     x = (*base, dt, 0.0, abs(dm))
-    _, thrust, (l, m, n), *_ = loads(x, OFF, model, SCALAR)
+    _, thrust, (l, m, n), *_ = loads(x, OFF, model)
     zt = dt * T0 * math.sin(abs(dm))
     assert thrust[2] == pytest.approx(zt, rel=1e-12)
     assert m == pytest.approx(-x_t * zt, rel=1e-12) and m > 0.0
     assert n == pytest.approx(0.0, abs=1e-12)
-    assert derivatives(x, OFF, model, SCALAR)[IDX["q"]] == pytest.approx(-x_t * zt / b, rel=1e-12)
+    assert derivatives(x, OFF, model)[IDX["q"]] == pytest.approx(-x_t * zt / b, rel=1e-12)
 
     # both at once: eq. (26) couples them through cos(dm)
     x = (*base, dt, dn, dm)
-    _, thrust, (l, m, n), *_ = loads(x, OFF, model, SCALAR)
+    _, thrust, (l, m, n), *_ = loads(x, OFF, model)
     expect = (dt * T0 * math.cos(dm) * math.cos(dn), -dt * T0 * math.cos(dm) * math.sin(dn), dt * T0 * math.sin(dm))
     assert thrust == pytest.approx(expect, rel=1e-12)
     assert (m, n) == pytest.approx((-x_t * expect[2], x_t * expect[1]), rel=1e-12)
@@ -368,9 +367,9 @@ def test_roll_moment_is_eq35():
     model = PlantModel(gravity_mps2=0.0, aerodynamics=False)
     x = (0.0, 50.0, 0.0, 0.0, 0.0, 0.0, *NOSE_UP, 0.0, 0.0, 0.0, M0, 0.0, 0.0, 0.0)
     for dl in (-1.0, 0.0, 1.0):
-        l = loads(x, Controls(0.0, 0.0, 0.0, dl), model, SCALAR)[2][0]
+        l = loads(x, Controls(0.0, 0.0, 0.0, dl), model)[2][0]
         assert l == pytest.approx(5.0 * D * dl, abs=1e-15)  # L^T = R d delta_l, R = 5 N
-        dp = derivatives(x, Controls(0.0, 0.0, 0.0, dl), model, SCALAR)[IDX["p"]]
+        dp = derivatives(x, Controls(0.0, 0.0, 0.0, dl), model)[IDX["p"]]
         assert dp == pytest.approx(5.0 * D * dl / INERTIA_FULL[0], abs=1e-15)
 
 
@@ -406,12 +405,12 @@ def test_dry_vehicle_terminal_velocity_zero_acceleration():
         assert vt == pytest.approx(roots[0], rel=1e-3)
         assert 100.0 < vt < 140.0
         x = (0.0, h, 0.0, 0.0, -vt, 0.0, *NOSE_UP, 0.0, 0.0, 0.0, M_DRY, 0.0, 0.0, 0.0)
-        d = derivatives(x, OFF, model, SCALAR)
+        d = derivatives(x, OFF, model)
         assert abs(d[IDX["vy"]]) < 1e-9
         assert abs(d[IDX["vx"]]) < 1e-12 and abs(d[IDX["vz"]]) < 1e-12
         # 1 % slower -> accelerates down, 1 % faster -> decelerates: a stable equilibrium
-        assert derivatives(with_(x, vy=-0.99 * vt), OFF, model, SCALAR)[IDX["vy"]] < 0.0
-        assert derivatives(with_(x, vy=-1.01 * vt), OFF, model, SCALAR)[IDX["vy"]] > 0.0
+        assert derivatives(with_(x, vy=-0.99 * vt), OFF, model)[IDX["vy"]] < 0.0
+        assert derivatives(with_(x, vy=-1.01 * vt), OFF, model)[IDX["vy"]] > 0.0
 
 
 def test_dry_vehicle_drop_settles_on_the_quasi_steady_terminal_velocity():

@@ -1,5 +1,5 @@
 #!/usr/bin/env python
-"""Benchmark of the plant on the scalar path (Python floats, ltv_plant.ops.SCALAR).
+"""Benchmark of the plant on the scalar path (one state; the compiled kernels of ltv_plant.dynamics).
 
 Times
   * one evaluation of the equations of motion, ``dynamics.derivatives``;
@@ -25,9 +25,9 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from bench_goals import verdict  # noqa: E402  (tools/, the script's folder)
-from ltv_plant.dynamics import Controls, PlantModel, derivatives  # noqa: E402
-from ltv_plant.integrator import rk4_step  # noqa: E402
-from ltv_plant.ops import SCALAR  # noqa: E402
+import numpy as np  # noqa: E402
+
+from ltv_plant.dynamics import Controls, PlantModel, derivatives, input_vector, model_params, rk4  # noqa: E402
 from ltv_plant.plant import InitialConditions, Plant  # noqa: E402
 
 
@@ -54,10 +54,10 @@ def main(argv=None) -> int:
     x = flight_state()
     plant = Plant(model, InitialConditions(), period_s=0.02, substeps=2)
     state = plant.initial_state()._replace(x=x, armed=True)
-    f = lambda s: derivatives(s, u, model, SCALAR)  # noqa: E731
-
-    t_deriv = best_per_call(lambda: derivatives(x, u, model, SCALAR), 20000, args.repeats)
-    t_rk4 = best_per_call(lambda: rk4_step(f, x, plant.dt_s), 5000, args.repeats)
+    p = model_params(model)
+    xv, uv = np.array(x), input_vector(u, p)
+    t_deriv = best_per_call(lambda: derivatives(x, u, model), 20000, args.repeats)
+    t_rk4 = best_per_call(lambda: rk4(xv, uv, p, 1.0, -math.inf, plant.dt_s), 5000, args.repeats)
     t_step = best_per_call(lambda: plant.step(0.0, state, u), 3000, args.repeats)
 
     # full in-process flight of case 1
@@ -85,7 +85,7 @@ def main(argv=None) -> int:
     print(f"  {'what':<44s} {'us/call':>10s} {'real-time factor':>18s}")
     print(f"  {'-' * 44} {'-' * 10} {'-' * 18}")
     print(f"  {'dynamics.derivatives (one evaluation)':<44s} {t_deriv * 1e6:10.1f} {'':>18s}")
-    print(f"  {'rk4_step, dt = 0.01 s (4 evaluations)':<44s} {t_rk4 * 1e6:10.1f} "
+    print(f"  {'dynamics.rk4, dt = 0.01 s (4 evaluations)':<44s} {t_rk4 * 1e6:10.1f} "
           f"{plant.dt_s / t_rk4:17.0f}x")
     print(f"  {'Plant.step, 0.02 s period (2 RK4 substeps)':<44s} {t_step * 1e6:10.1f} "
           f"{period / t_step:17.0f}x")

@@ -80,9 +80,7 @@ import numpy as np
 
 from ltv_plant.aero import sphere_cd
 from ltv_plant.atmosphere import density_viscosity
-from ltv_plant.dynamics import IDX, Controls, PlantModel, derivatives
-from ltv_plant.ops import SCALAR
-from ltv_plant.vehicle import mass_properties
+from ltv_plant.dynamics import IDX, Controls, PlantModel, derivatives, mass_properties, model_params
 
 SQRT2 = math.sqrt(2.0)
 
@@ -159,9 +157,9 @@ class DragDerivatives(NamedTuple):
 
 def _cd(model: PlantModel, speed: float, altitude: float) -> tuple[float, float, float]:
     veh = model.vehicle
-    rho, mu = density_viscosity(altitude, SCALAR)
+    rho, mu = density_viscosity(float(altitude))
     re = rho * speed * veh.diameter_m / mu
-    return veh.cd_scale * sphere_cd(re, SCALAR), re, rho
+    return veh.cd_scale * sphere_cd(re), re, rho
 
 
 def drag_derivatives(model: PlantModel, speed: float, altitude: float) -> DragDerivatives:
@@ -203,7 +201,7 @@ class Geometry(NamedTuple):
 
 def geometry(model: PlantModel, mass: float) -> Geometry:
     veh = model.vehicle
-    xcm, ia, ib, ic = mass_properties(veh, mass, SCALAR)
+    xcm, ia, ib, ic = mass_properties(model_params(model), float(mass))
     return Geometry(xcm, ia, ib, ic, xcm - veh.reference_length_m)
 
 
@@ -511,7 +509,7 @@ def base_state(pt: BasePoint) -> list[float]:
 
 def _rates(model: PlantModel, s: list[float], roll: float, names) -> np.ndarray:
     u = Controls(s[IDX["throttle"]], s[IDX["gimbal_n"]], s[IDX["gimbal_m"]], roll)
-    d = derivatives(tuple(s), u, model, SCALAR)
+    d = derivatives(tuple(s), u, model)
     return np.array([d[IDX[n]] for n in names])
 
 

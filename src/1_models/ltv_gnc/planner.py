@@ -113,8 +113,8 @@ def _drag_accel(model, y, vx, vy, mass):
     speed = math.sqrt(vx * vx + vy * vy)
     if speed == 0.0:
         return 0.0, 0.0
-    rho, mu = density_viscosity(max(y, 0.0), SCALAR)
-    cd = veh.cd_scale * sphere_cd(rho * speed * veh.diameter_m / mu, SCALAR)
+    rho, mu = density_viscosity(float(max(y, 0.0)))
+    cd = veh.cd_scale * sphere_cd(rho * speed * veh.diameter_m / mu)
     k = 0.5 * rho * veh.reference_area_m2 * cd * speed / mass
     return -k * vx, -k * vy
 

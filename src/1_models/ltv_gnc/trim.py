@@ -16,8 +16,11 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ltv_plant.dynamics import Controls, PlantModel, loads
-from ltv_plant.ops import ARRAY, SCALAR
+from ltv_plant.dynamics import IDX, N_STATE, P_GRAVITY, P_T0, PlantModel, loads_of, model_params, unfaulted_inputs
+from ltv_plant.jit import kernel
+
+IDX_Y, IDX_VX, IDX_VY, IDX_Q3, IDX_Q4 = IDX["y"], IDX["vx"], IDX["vy"], IDX["q3"], IDX["q4"]
+IDX_MASS, IDX_THROTTLE, IDX_GIMBAL_N = IDX["mass"], IDX["throttle"], IDX["gimbal_n"]
 
 
 class Trim(NamedTuple):
@@ -30,93 +33,118 @@ class Trim(NamedTuple):
     iterations: int
 
 
-def _state(vx, vy, altitude, mass, q3, throttle, gimbal_n, ops=SCALAR):
-    q4 = ops.sqrt(ops.maximum(0.0, 1.0 - q3 * q3))
-    return (0.0, altitude, 0.0, vx, vy, 0.0, 0.0, 0.0, q3, q4, 0.0, 0.0, 0.0, mass, throttle, gimbal_n, 0.0)
-
-
-def _ops_of(*values):
-    return ARRAY if any(isinstance(v, np.ndarray) and v.ndim > 0 for v in values) else SCALAR
-
-
-def _residual(model: PlantModel, vx, vy, altitude, mass, unknowns, wind, ops):
-    q3, xt, yt = unknowns
-    t0 = model.vehicle.thrust_max_n
-    throttle = ops.sqrt(xt * xt + yt * yt) / t0  # eq. (42)
-    gimbal_n = -ops.atan2(yt, xt)
-    s = _state(vx, vy, altitude, mass, q3, throttle, gimbal_n, ops)
-    u = Controls(throttle, gimbal_n, 0.0, 0.0, *wind)
-    _, _, moment, _, acc, inertia, _, _ = loads(s, u, model, ops)
-    return acc[0], acc[1], moment[2] / inertia[2]
+@kernel
+def _residual_of(p, vx, vy, altitude, mass, q3, xt, yt, wind_x, wind_y, wind_z):
+    """Residual of eqs. (40)-(41) at unknowns (q3, X^T, Y^T): (ax, ay, N/C) of the plant's loads."""
+    throttle = math.sqrt(xt * xt + yt * yt) / p[P_T0]  # eq. (42)
+    gimbal_n = -math.atan2(yt, xt)
+    s = np.zeros(N_STATE)
+    s[IDX_Y], s[IDX_VX], s[IDX_VY], s[IDX_Q3], s[IDX_Q4] = altitude, vx, vy, q3, math.sqrt(max(0.0, 1.0 - q3 * q3))
+    s[IDX_MASS], s[IDX_THROTTLE], s[IDX_GIMBAL_N] = mass, throttle, gimbal_n
+    ld = loads_of(s, unfaulted_inputs(p, throttle, gimbal_n, 0.0, 0.0, wind_x, wind_y, wind_z), p)
+    return ld[12], ld[13], ld[8] / ld[17]
 
 
 def residual(model: PlantModel, vx, vy, altitude, mass, unknowns, wind=(0.0, 0.0, 0.0)):
     """Residual of eqs. (40)-(41) for unknowns (q3, X^T, Y^T), scaled to accelerations."""
-    ops = _ops_of(vx, vy, altitude, mass, *unknowns)
-    return np.array(_residual(model, vx, vy, altitude, mass, tuple(unknowns), wind, ops))
+    q3, xt, yt = (float(v) for v in unknowns)
+    return np.array(_residual_of(model_params(model), float(vx), float(vy), float(altitude), float(mass),
+                                 q3, xt, yt, *map(float, wind)))
 
 
-def _solve3(cols, b, ops=SCALAR):
-    """Solve A x = b for a 3x3 A given by its columns (Cramer's rule; floats or (N,) arrays).
+@kernel
+def _solve3(a00, a10, a20, a01, a11, a21, a02, a12, a22, b0, b1, b2):
+    """Solve A x = b for a 3x3 A given by its columns (Cramer's rule).
 
     A singular A (det = 0: no thrust, the GNC's mass estimate at the dry mass) gives x = 0,
     i.e. the Newton iteration holds its guess instead of failing."""
-    (a00, a10, a20), (a01, a11, a21), (a02, a12, a22) = cols
-    b0, b1, b2 = b
     m0 = a11 * a22 - a12 * a21
     m1 = a10 * a22 - a12 * a20
     m2 = a10 * a21 - a11 * a20
     det = a00 * m0 - a01 * m1 + a02 * m2
-    regular = det != 0.0
-    d = ops.where(regular, det, 1.0)
-    x0 = (b0 * m0 - a01 * (b1 * a22 - a12 * b2) + a02 * (b1 * a21 - a11 * b2)) / d
-    x1 = (a00 * (b1 * a22 - a12 * b2) - b0 * m1 + a02 * (a10 * b2 - b1 * a20)) / d
-    x2 = (a00 * (a11 * b2 - b1 * a21) - a01 * (a10 * b2 - b1 * a20) + b0 * m2) / d
-    return ops.where(regular, x0, 0.0), ops.where(regular, x1, 0.0), ops.where(regular, x2, 0.0)
+    if det == 0.0:
+        return 0.0, 0.0, 0.0
+    x0 = (b0 * m0 - a01 * (b1 * a22 - a12 * b2) + a02 * (b1 * a21 - a11 * b2)) / det
+    x1 = (a00 * (b1 * a22 - a12 * b2) - b0 * m1 + a02 * (a10 * b2 - b1 * a20)) / det
+    x2 = (a00 * (a11 * b2 - b1 * a21) - a01 * (a10 * b2 - b1 * a20) + b0 * m2) / det
+    return x0, x1, x2
 
 
-_FD_SCALE = (1e-6, 1e-3, 1e-3)
+FD_SCALE = (1e-6, 1e-3, 1e-3)
+"""Relative finite-difference steps of the Jacobian columns (q3, X^T, Y^T)."""
+
+
+@kernel
+def solve_trim_of(p, vx, vy, altitude, mass, has_guess, guess_q3, guess_throttle, guess_gimbal_n, tol, max_iter):
+    """Newton solution of (40)-(41) with a finite-difference Jacobian (compiled; see :func:`solve_trim`).
+
+    Returns (q3, q4, throttle, gimbal_n, pitch, converged, iterations)."""
+    if has_guess:
+        th = guess_throttle * p[P_T0]
+        z = np.array((guess_q3, th * math.cos(guess_gimbal_n), -th * math.sin(guess_gimbal_n)))
+    else:
+        z = np.array((math.sqrt(0.5) + 0.0 * mass, mass * p[P_GRAVITY], 0.0 * mass))
+    done = False
+    iterations = max_iter
+    jac = np.empty((3, 3))
+    for it in range(1, max_iter + 1):
+        f0, f1, f2 = _residual_of(p, vx, vy, altitude, mass, z[0], z[1], z[2], 0.0, 0.0, 0.0)
+        if max(max(abs(f0), abs(f1)), abs(f2)) < tol:
+            iterations = it
+            done = True
+            break
+        for j in range(3):
+            dz = FD_SCALE[j] * max(1.0, abs(z[j]))
+            zj = z.copy()
+            zj[j] = z[j] + dz
+            g0, g1, g2 = _residual_of(p, vx, vy, altitude, mass, zj[0], zj[1], zj[2], 0.0, 0.0, 0.0)
+            jac[0, j], jac[1, j], jac[2, j] = (g0 - f0) / dz, (g1 - f1) / dz, (g2 - f2) / dz
+        s0, s1, s2 = _solve3(jac[0, 0], jac[1, 0], jac[2, 0], jac[0, 1], jac[1, 1], jac[2, 1],
+                             jac[0, 2], jac[1, 2], jac[2, 2], f0, f1, f2)
+        z[0], z[1], z[2] = z[0] - s0, z[1] - s1, z[2] - s2
+    q3, xt, yt = z[0], z[1], z[2]
+    q4 = math.sqrt(max(0.0, 1.0 - q3 * q3))
+    throttle = math.sqrt(xt * xt + yt * yt) / p[P_T0]
+    gimbal_n = -math.atan2(yt, xt)
+    return q3, q4, throttle, gimbal_n, 2.0 * math.atan2(q3, q4), done, iterations
+
+
+@kernel
+def _solve_trim_members(ps, vx, vy, altitude, mass, has_guess, guess_q3, guess_throttle, guess_gimbal_n, tol,
+                        max_iter, out):
+    for j in range(vx.shape[0]):
+        r = solve_trim_of(ps[:, j].copy(), vx[j], vy[j], altitude[j], mass[j], has_guess, guess_q3[j],
+                          guess_throttle[j], guess_gimbal_n[j], tol, max_iter)
+        out[0, j], out[1, j], out[2, j], out[3, j], out[4, j] = r[0], r[1], r[2], r[3], r[4]
+        out[5, j], out[6, j] = 1.0 if r[5] else 0.0, r[6]
 
 
 def solve_trim(model: PlantModel, vx, vy, altitude, mass, guess: Trim | None = None, tol: float = 1e-10,
                max_iter: int = 30) -> Trim:
     """Newton solution of (40)-(41) for flight at (vx, vy) [m/s] at ``altitude`` with ``mass``.
 
-    Works on floats and, for the batch engine, on (N,) arrays (one trim per member;
-    ``guess`` then a Trim of arrays): each member iterates until its own residual is
-    below ``tol`` and is then held, so it gets the bits of a scalar solve.  The 3x3
-    Newton step is solved by Cramer's rule (same arithmetic on floats and arrays).
+    Works on floats and, for the batch engine, on (N,) arrays (one trim per member; ``guess``
+    then a Trim of arrays): each member runs the compiled scalar solve (:func:`solve_trim_of`),
+    so it gets the bits of a single run.  The 3x3 Newton step is solved by Cramer's rule.
     """
-    g = model.gravity_mps2
-    ops = _ops_of(vx, vy, altitude, mass, *(() if guess is None else (guess.q3, guess.throttle)))
+    p = model_params(model)
+    values = (vx, vy, altitude, mass) + (() if guess is None else (guess.q3, guess.throttle, guess.gimbal_n_rad))
+    n = max((np.size(v) for v in values if isinstance(v, np.ndarray) and v.ndim > 0), default=None)
+    if n is None and p.ndim == 1:
+        g = (0.0, 0.0, 0.0) if guess is None else (float(guess.q3), float(guess.throttle), float(guess.gimbal_n_rad))
+        q3, q4, th, gn, pitch, done, its = solve_trim_of(p, float(vx), float(vy), float(altitude), float(mass),
+                                                         guess is not None, *g, float(tol), int(max_iter))
+        return Trim(q3, q4, th, gn, pitch, done, its)
+    n = n if n is not None else p.shape[1]
+    ps = p if p.ndim == 2 else np.repeat(p[:, None], n, axis=1)
+    arr = [np.ascontiguousarray(np.broadcast_to(np.asarray(v, dtype=float), (n,))) for v in values[:4]]
     if guess is None:
-        z = (math.sqrt(0.5) + 0.0 * mass, mass * g, 0.0 * mass)
+        g = [np.zeros(n)] * 3
     else:
-        th = guess.throttle * model.vehicle.thrust_max_n
-        z = (guess.q3, th * ops.cos(guess.gimbal_n_rad), -th * ops.sin(guess.gimbal_n_rad))
-    wind = (0.0, 0.0, 0.0)
-    done = False if not ops.is_batch else np.zeros(np.shape(z[0]), dtype=bool)
-    iterations = max_iter
-    for it in range(1, max_iter + 1):
-        f = _residual(model, vx, vy, altitude, mass, z, wind, ops)
-        conv = ops.maximum(ops.maximum(ops.fabs(f[0]), ops.fabs(f[1])), ops.fabs(f[2])) < tol
-        iterations = ops.where(ops.land(conv, ops.lnot(done)), it, iterations)
-        done = ops.lor(done, conv)
-        if ops.all(done):
-            break
-        cols = []
-        for j in range(3):
-            dz = _FD_SCALE[j] * ops.maximum(1.0, ops.fabs(z[j]))
-            zj = tuple(z[k] + dz if k == j else z[k] for k in range(3))
-            fj = _residual(model, vx, vy, altitude, mass, zj, wind, ops)
-            cols.append(tuple((fj[i] - f[i]) / dz for i in range(3)))
-        step = _solve3(cols, f, ops)
-        z = tuple(ops.where(done, z[i], z[i] - step[i]) for i in range(3))
-    q3, xt, yt = z
-    q4 = ops.sqrt(ops.maximum(0.0, 1.0 - q3 * q3))
-    throttle = ops.sqrt(xt * xt + yt * yt) / model.vehicle.thrust_max_n
-    gimbal_n = -ops.atan2(yt, xt)
-    return Trim(q3, q4, throttle, gimbal_n, 2.0 * ops.atan2(q3, q4), done, iterations)
+        g = [np.ascontiguousarray(np.broadcast_to(np.asarray(v, dtype=float), (n,))) for v in values[4:]]
+    out = np.empty((7, n))
+    _solve_trim_members(ps, *arr, guess is not None, *g, float(tol), int(max_iter), out)
+    return Trim(out[0], out[1], out[2], out[3], out[4], out[5] != 0.0, out[6].astype(np.int64))
 
 
 def horizontal_pitch_closed_form(model: PlantModel, speed: float, altitude: float, mass: float) -> float:
@@ -126,12 +154,12 @@ def horizontal_pitch_closed_form(model: PlantModel, speed: float, altitude: floa
     x_T Y^T + x_F Y^A = 0 and the two force balances."""
     from ltv_plant.aero import sphere_cd
     from ltv_plant.atmosphere import density_viscosity
-    from ltv_plant.vehicle import mass_properties
+    from ltv_plant.dynamics import mass_properties
 
     veh = model.vehicle
-    rho, mu = density_viscosity(altitude)
+    rho, mu = density_viscosity(float(altitude))
     cd = veh.cd_scale * sphere_cd(rho * speed * veh.diameter_m / mu)
     drag = 0.5 * rho * veh.reference_area_m2 * cd * speed * speed
-    xcm = mass_properties(veh, mass, SCALAR)[0]
+    xcm = mass_properties(model_params(model), float(mass))[0]
     x_t = xcm - veh.reference_length_m
     return math.atan(x_t * mass * model.gravity_mps2 / (drag * (x_t - veh.focus_offset_m)))

@@ -15,27 +15,29 @@ scenario file next to ``cd_scale``.
 """
 from __future__ import annotations
 
-from .ops import SCALAR, ops_for
+import math
+
+from .jit import kernel
 
 RE_MIN = 1.0
 RE_MAX = 1.0e6
 
 
-def _pow(x, e, ops):
-    return ops.exp(e * ops.log(x))
+@kernel
+def _pow(x, e):
+    return math.exp(e * math.log(x))
 
 
-def sphere_cd(reynolds, ops=None):
-    """Drag coefficient of a sphere at Reynolds number ``reynolds`` (clamped)."""
-    if ops is None:
-        ops = ops_for(reynolds)
-    re = ops.clip(reynolds, RE_MIN, RE_MAX)
+@kernel
+def sphere_cd(reynolds):
+    """Drag coefficient of a sphere at Reynolds number ``reynolds`` (a float, clamped; compiled)."""
+    re = RE_MIN if reynolds < RE_MIN else (RE_MAX if reynolds > RE_MAX else reynolds)
     r5 = re / 5.0
     rc = re / 263000.0
     rm = re / 1.0e6
     return (
         24.0 / re
-        + 2.6 * r5 / (1.0 + _pow(r5, 1.52, ops))
-        + 0.411 * _pow(rc, -7.94, ops) / (1.0 + _pow(rc, -8.0, ops))
+        + 2.6 * r5 / (1.0 + _pow(r5, 1.52))
+        + 0.411 * _pow(rc, -7.94) / (1.0 + _pow(rc, -8.0))
         + 0.25 * rm / (1.0 + rm)
     )

@@ -10,38 +10,43 @@ gives 0.95686).  Valid in the troposphere (h < 11 km), far above the vehicle's
 """
 from __future__ import annotations
 
+import math
+
 from .constants import ISA_EXPONENT, ISA_LAPSE, ISA_P0, ISA_T0, R_AIR, SUTHERLAND_MU_REF, SUTHERLAND_S
-from .ops import SCALAR, ops_for
+from .jit import kernel
 
 
 EARTH_RADIUS_GEOPOTENTIAL_M = 6356766.0
 """Earth radius of the geometric -> geopotential conversion (US Standard Atmosphere 1976)."""
 
 
-def geopotential_altitude(h, ops=SCALAR):
+@kernel
+def geopotential_altitude(h):
     """Geopotential altitude H [m] of the geometric altitude h [m] (clamped at 0)."""
-    hc = ops.maximum(h, 0.0)
+    hc = max(h, 0.0)
     return EARTH_RADIUS_GEOPOTENTIAL_M * hc / (EARTH_RADIUS_GEOPOTENTIAL_M + hc)
 
 
-def temperature(h, ops=SCALAR):
+@kernel
+def temperature(h):
     """ISA temperature [K] at geometric altitude h [m] (clamped at 0)."""
-    return ISA_T0 - ISA_LAPSE * geopotential_altitude(h, ops)
+    return ISA_T0 - ISA_LAPSE * geopotential_altitude(h)
 
 
-def density_viscosity(h, ops=SCALAR):
-    """Return (rho [kg/m^3], mu [Pa s]) at altitude h [m]."""
-    t = temperature(h, ops)
+@kernel
+def density_viscosity(h):
+    """Return (rho [kg/m^3], mu [Pa s]) at altitude h [m] (a float; compiled, :mod:`ltv_plant.jit`)."""
+    t = temperature(h)
     ratio = t / ISA_T0
-    p = ISA_P0 * ops.exp(ISA_EXPONENT * ops.log(ratio))
+    p = ISA_P0 * math.exp(ISA_EXPONENT * math.log(ratio))
     rho = p / (R_AIR * t)
-    mu = SUTHERLAND_MU_REF * t * ops.sqrt(t) / (t + SUTHERLAND_S)
+    mu = SUTHERLAND_MU_REF * t * math.sqrt(t) / (t + SUTHERLAND_S)
     return rho, mu
 
 
-def density(h):
-    return density_viscosity(h, ops_for(h))[0]
+def density(h: float) -> float:
+    return density_viscosity(float(h))[0]
 
 
-def viscosity(h):
-    return density_viscosity(h, ops_for(h))[1]
+def viscosity(h: float) -> float:
+    return density_viscosity(float(h))[1]

@@ -1,7 +1,11 @@
 """The 6DOF equations of motion of the LTV (paper section 2), written once.
 
-All functions take plain floats or numpy arrays with a trailing member axis
-(see :mod:`ltv_plant.ops`); the same code serves every engine.
+The equations are scalar code on a float64 state vector ``s`` (``STATE_FIELDS``), an input
+vector ``u`` (``INPUT_FIELDS``: the controls held over a step and the active engine/TVC faults)
+and a parameter vector ``p`` (``PARAM_FIELDS``: the vehicle, the actuators, gravity), compiled
+by :func:`ltv_plant.jit.kernel`; every engine calls the same compiled functions (the batch
+engine through loops over its members, :mod:`ltv_plant.plant`).  :func:`loads` and
+:func:`derivatives` are the Python-level entry points on a state tuple and :class:`Controls`.
 
 State vector (``STATE_FIELDS``), SI units, local frame Y up:
 position x, y, z [m]; velocity vx, vy, vz [m/s] (local frame); quaternion
@@ -11,14 +15,19 @@ actuator states throttle (delta_T, 0..1), gimbal_n (delta_n, rad), gimbal_m
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
+import numpy as np
+
+from .constants import G0
+from .integrator import combine, stage
+from .jit import kernel
+from .quaternion import rotation_local_to_body
+from .vehicle import ActuatorParams, VehicleParams
 from .aero import sphere_cd
 from .atmosphere import density_viscosity
-from .constants import G0
-from .quaternion import rotation_local_to_body, transpose
-from .vehicle import ActuatorParams, VehicleParams, mass_properties
 
 STATE_FIELDS = (
     "x", "y", "z", "vx", "vy", "vz",
@@ -27,6 +36,31 @@ STATE_FIELDS = (
 )
 IDX = {name: i for i, name in enumerate(STATE_FIELDS)}
 N_STATE = len(STATE_FIELDS)
+Y, VX, VY, VZ, MASS = IDX["y"], IDX["vx"], IDX["vy"], IDX["vz"], IDX["mass"]
+
+INPUT_FIELDS = (
+    "throttle_cmd", "gimbal_n_cmd", "gimbal_m_cmd", "roll_deflection", "wind_x", "wind_y", "wind_z",
+    # the active engine/TVC faults (ltv_plant.faults.PlantFaultInputs); the neutral values without faults
+    "thrust_scale", "tau_throttle_s", "throttle_hold", "gimbal_hold_n", "gimbal_hold_m",
+    "gimbal_rate_n_radps", "gimbal_rate_m_radps", "gimbal_bias_n_rad", "gimbal_bias_m_rad",
+)
+(U_THROTTLE, U_GIMBAL_N, U_GIMBAL_M, U_ROLL, U_WIND_X, U_WIND_Y, U_WIND_Z, U_THRUST_SCALE, U_TAU_THROTTLE,
+ U_THROTTLE_HOLD, U_HOLD_N, U_HOLD_M, U_RATE_N, U_RATE_M, U_BIAS_N, U_BIAS_M) = range(len(INPUT_FIELDS))
+N_INPUT = len(INPUT_FIELDS)
+
+PARAM_FIELDS = (
+    "mass_initial_kg", "mass_dry_kg", "mass_on_kg", "thrust_max_n", "isp_s", "rcs_thrust_n", "diameter_m",
+    "reference_area_m2", "reference_length_m", "focus_offset_m", "x_cm_initial_m", "x_cm_final_m",
+    "inertia_a_initial", "inertia_b_initial", "inertia_c_initial",
+    "inertia_a_final", "inertia_b_final", "inertia_c_final", "cd_scale", "inertia_scale",
+    "gravity_mps2", "quaternion_norm_gain", "aerodynamics", "throttle_lag_unclipped",
+    "tau_throttle_s", "tau_gimbal_n_s", "tau_gimbal_m_s", "throttle_min", "throttle_max",
+    "gimbal_max_rad", "gimbal_rate_max_radps",
+)
+(P_M0, P_M_DRY, P_M_ON, P_T0, P_ISP, P_RCS_THRUST, P_DIAMETER, P_AREA, P_LENGTH, P_FOCUS, P_XCM0, P_XCM1,
+ P_A0, P_B0, P_C0, P_A1, P_B1, P_C1, P_CD_SCALE, P_INERTIA_SCALE, P_GRAVITY, P_QNORM_GAIN, P_AERO,
+ P_LAG_UNCLIPPED, P_TAU_T, P_TAU_N, P_TAU_M, P_T_MIN, P_T_MAX, P_GIMBAL_MAX, P_GIMBAL_RATE) = range(len(PARAM_FIELDS))
+N_PARAM = len(PARAM_FIELDS)
 
 
 class Controls(NamedTuple):
@@ -63,114 +97,310 @@ class Loads(NamedTuple):
     accel_local: tuple  # dV/dt of eq. (4)
 
 
+def model_params(model: PlantModel) -> np.ndarray:
+    """The parameter vector (``PARAM_FIELDS``) of ``model``: shape (N_PARAM,), or (N_PARAM, N) when
+    vehicle numbers are per-member (N,) arrays (a stacked batch).  Cached on the (frozen) model."""
+    cached = model.__dict__.get("_params")
+    if cached is not None:
+        return cached
+    veh, act = model.vehicle, model.actuators
+    m_dry = veh.mass_initial_kg - veh.propellant_kg
+    ai, bi, ci = veh.inertia_initial_kgm2
+    af, bf, cf = veh.inertia_final_kgm2
+    values = (veh.mass_initial_kg, m_dry, np.nextafter(m_dry, math.inf), veh.thrust_max_n, veh.isp_s,
+              veh.rcs_thrust_n, veh.diameter_m, veh.reference_area_m2, veh.reference_length_m,
+              veh.focus_offset_m, veh.x_cm_initial_m, veh.x_cm_final_m, ai, bi, ci, af, bf, cf, veh.cd_scale,
+              veh.inertia_scale, model.gravity_mps2, model.quaternion_norm_gain, float(model.aerodynamics),
+              float(act.throttle_lag_unclipped), act.tau_throttle_s, act.tau_gimbal_n_s, act.tau_gimbal_m_s,
+              act.throttle_min, act.throttle_max, act.gimbal_max_rad, act.gimbal_rate_max_radps)
+    n = max((np.size(v) for v in values if isinstance(v, np.ndarray) and np.ndim(v) > 0), default=None)
+    if n is None:
+        p = np.array([float(v) for v in values])
+    else:
+        p = np.array([np.broadcast_to(np.asarray(v, dtype=float), (n,)) for v in values])
+    object.__setattr__(model, "_params", p)
+    return p
+
+
+def input_vector(u: Controls, p: np.ndarray, faults=None) -> np.ndarray:
+    """The input vector (``INPUT_FIELDS``) of the controls ``u`` and the engine/TVC faults
+    ``faults`` (a :class:`ltv_plant.faults.PlantFaultInputs` or None) for parameters ``p`` (1-D)."""
+    if faults is None:
+        return np.array((u.throttle_cmd, u.gimbal_n_cmd, u.gimbal_m_cmd, u.roll_deflection, u.wind_x, u.wind_y,
+                         u.wind_z, 1.0, p[P_TAU_T], 0.0, 0.0, 0.0, p[P_GIMBAL_RATE], p[P_GIMBAL_RATE], 0.0, 0.0))
+    rn, rm = (p[P_GIMBAL_RATE] if r is None else r for r in faults.gimbal_rate_radps)
+    return np.array((u.throttle_cmd, u.gimbal_n_cmd, u.gimbal_m_cmd, u.roll_deflection, u.wind_x, u.wind_y, u.wind_z,
+                     faults.thrust_scale, p[P_TAU_T] if faults.tau_throttle_s is None else faults.tau_throttle_s,
+                     float(faults.throttle_hold), float(faults.gimbal_hold[0]), float(faults.gimbal_hold[1]), rn, rm,
+                     *faults.gimbal_bias_rad))
+
+
 def roll_deflection_from_thrusters(d1, d2, d3, d4):
     """Equivalent roll command of eq. (33): delta_l = (d2 + d4 - d1 - d3)/2."""
     return 0.5 * (d2 + d4 - d1 - d3)
 
 
-def loads(s, u: Controls, model: PlantModel, ops):
-    """Forces and moments of eqs. (22)-(28), (35) and the acceleration of eq. (4)."""
-    veh = model.vehicle
-    x, y, z, vx, vy, vz, q1, q2, q3, q4, p, q, r, mass, d_t, d_n, d_m = s
-    a_i = rotation_local_to_body(q1, q2, q3, q4)  # eq. (3)
-    b_i = transpose(a_i)  # B_I = A_I^T, eq. (5)
-    m_dry = veh.mass_dry_kg
-    xcm, inertia_a, inertia_b, inertia_c = mass_properties(veh, mass, ops)
+@kernel
+def clip(x, lo, hi):
+    return lo if x < lo else (hi if x > hi else x)
+
+
+@kernel
+def mass_properties(p, mass):
+    """Centre of mass and inertia at the current mass, linear in mass (Table 12, 5.1a).
+
+    Returns (x_cm [m from the top], A, B, C [kg m^2]).  The mass is clamped to
+    [dry, initial] for the interpolation."""
+    m0 = p[P_M0]
+    s = clip((m0 - mass) / (m0 - p[P_M_DRY]), 0.0, 1.0)  # 0 full, 1 dry
+    k = p[P_INERTIA_SCALE]
+    return (p[P_XCM0] + s * (p[P_XCM1] - p[P_XCM0]),
+            k * (p[P_A0] + s * (p[P_A1] - p[P_A0])),
+            k * (p[P_B0] + s * (p[P_B1] - p[P_B0])),
+            k * (p[P_C0] + s * (p[P_C1] - p[P_C0])))
+
+
+_rotation = kernel(rotation_local_to_body)  # A_I of eq. (3), compiled
+
+
+@kernel
+def loads_of(s, u, p):
+    """Forces and moments of eqs. (22)-(28), (35) and the acceleration of eq. (4) at state ``s``.
+
+    Returns the flat tuple (X^A, Y^A, Z^A, X^T, Y^T, Z^T, L, M, N, fx, fy, fz, ax, ay, az, A, B, C,
+    burning, thrust): aerodynamic and thrust forces (body), moments, specific force (F + T)/m
+    (body), the local acceleration dV/dt, the inertias, 1.0 while propellant remains, the thrust."""
+    y, vx, vy, vz = s[1], s[3], s[4], s[5]
+    mass, d_t, d_n, d_m = s[13], s[14], s[15], s[16]
+    a_i = _rotation(s[6], s[7], s[8], s[9])  # eq. (3); B_I = A_I^T, eq. (5)
+    xcm, inertia_a, inertia_b, inertia_c = mass_properties(p, mass)
 
     # Aerodynamics, eqs. (22)-(24), on the air-relative velocity Vr = V - W.
-    wx, wy, wz = vx - u.wind_x, vy - u.wind_y, vz - u.wind_z
+    wx, wy, wz = vx - u[U_WIND_X], vy - u[U_WIND_Y], vz - u[U_WIND_Z]
     ub = a_i[0][0] * wx + a_i[0][1] * wy + a_i[0][2] * wz
     vb = a_i[1][0] * wx + a_i[1][1] * wy + a_i[1][2] * wz
     wb = a_i[2][0] * wx + a_i[2][1] * wy + a_i[2][2] * wz
-    if model.aerodynamics:
-        rho, mu = density_viscosity(y, ops)
-        speed = ops.sqrt(wx * wx + wy * wy + wz * wz)
-        cd = veh.cd_scale * sphere_cd(rho * speed * veh.diameter_m / mu, ops)
-        k_drag = 0.5 * rho * veh.reference_area_m2 * cd * speed  # S rho V/2 Cd: X^A = -k u, eq. (22)-(23)
+    if p[P_AERO] != 0.0:
+        rho, mu = density_viscosity(y)
+        speed = math.sqrt(wx * wx + wy * wy + wz * wz)
+        cd = p[P_CD_SCALE] * sphere_cd(rho * speed * p[P_DIAMETER] / mu)
+        k_drag = 0.5 * rho * p[P_AREA] * cd * speed  # S rho V/2 Cd: X^A = -k u, eq. (22)-(23)
         xa, ya, za = -k_drag * ub, -k_drag * vb, -k_drag * wb
     else:
         xa = ya = za = 0.0 * ub
-    ma = -veh.focus_offset_m * za  # eq. (24)
-    na = veh.focus_offset_m * ya
+    ma = -p[P_FOCUS] * za  # eq. (24)
+    na = p[P_FOCUS] * ya
 
     # Thrust and TVC, eqs. (26)-(28); no thrust once the propellant is gone.
-    burning = ops.where(mass > m_dry, 1.0, 0.0)
-    if model.actuators.throttle_lag_unclipped:  # paper reproduction: the lag state may leave [0, 1]
-        d_t = ops.clip(d_t, model.actuators.throttle_min, model.actuators.throttle_max)
-    thrust = burning * d_t * veh.thrust_max_n
-    pf = u.faults
-    if pf is not None:  # engine faults (ltv_plant.faults): thrust loss, cut-off
-        thrust = thrust * pf.thrust_scale
-    cm, sm = ops.cos(d_m), ops.sin(d_m)
-    cn, sn = ops.cos(d_n), ops.sin(d_n)
+    burning = 1.0 if mass > p[P_M_DRY] else 0.0
+    if p[P_LAG_UNCLIPPED] != 0.0:  # paper reproduction: the lag state may leave [0, 1]
+        d_t = clip(d_t, p[P_T_MIN], p[P_T_MAX])
+    thrust = burning * d_t * p[P_T0] * u[U_THRUST_SCALE]  # engine faults: thrust loss, cut-off
+    cm, sm = math.cos(d_m), math.sin(d_m)
+    cn, sn = math.cos(d_n), math.sin(d_n)
     xt = thrust * cm * cn
     yt = -thrust * cm * sn
     zt = thrust * sm
-    x_t = xcm - veh.reference_length_m  # eq. (28), negative
+    x_t = xcm - p[P_LENGTH]  # eq. (28), negative
     mt = -x_t * zt  # eq. (27)
     nt = x_t * yt
-    lt = veh.rcs_thrust_n * veh.diameter_m * u.roll_deflection  # eq. (35)
+    lt = p[P_RCS_THRUST] * p[P_DIAMETER] * u[U_ROLL]  # eq. (35)
 
     fx, fy, fz = (xa + xt) / mass, (ya + yt) / mass, (za + zt) / mass
-    ax = b_i[0][0] * fx + b_i[0][1] * fy + b_i[0][2] * fz  # eq. (4)
-    ay = b_i[1][0] * fx + b_i[1][1] * fy + b_i[1][2] * fz - model.gravity_mps2
-    az = b_i[2][0] * fx + b_i[2][1] * fy + b_i[2][2] * fz
-    return (
-        (xa, ya, za), (xt, yt, zt), (lt, ma + mt, na + nt),
-        (fx, fy, fz), (ax, ay, az),
-        (inertia_a, inertia_b, inertia_c), burning, thrust,
-    )
+    ax = a_i[0][0] * fx + a_i[1][0] * fy + a_i[2][0] * fz  # eq. (4)
+    ay = a_i[0][1] * fx + a_i[1][1] * fy + a_i[2][1] * fz - p[P_GRAVITY]
+    az = a_i[0][2] * fx + a_i[1][2] * fy + a_i[2][2] * fz
+    return (xa, ya, za, xt, yt, zt, lt, ma + mt, na + nt, fx, fy, fz, ax, ay, az,
+            inertia_a, inertia_b, inertia_c, burning, thrust)
 
 
-def derivatives(s, u: Controls, model: PlantModel, ops, free=1.0):
-    """Time derivative of the state vector.
+@kernel
+def derivatives_of(s, u, p, free, mass_floor):
+    """Time derivative of the state vector ``s`` (a new float64 array).
 
-    ``free`` is 1 in flight and 0 while the vehicle rests on the pad (the pad
-    reaction cancels the translational and rotational accelerations).
-    """
-    veh, act = model.vehicle, model.actuators
-    x, y, z, vx, vy, vz, q1, q2, q3, q4, p, q, r, mass, d_t, d_n, d_m = s
-    _, _, (l_tot, m_tot, n_tot), _, (ax, ay, az), (ia, ib, ic), burning, thrust = loads(s, u, model, ops)
-
-    # Rotation, eq. (15) (J diagonal, eq. (11)).
-    dp = (l_tot + q * r * (ib - ic)) / ia
-    dq = (m_tot + r * p * (ic - ia)) / ib
-    dr = (n_tot + p * q * (ia - ib)) / ic
+    ``free`` is 1 in flight and 0 while the vehicle rests on the pad (the pad reaction cancels
+    the translational and rotational accelerations).  The loads see the mass as at least
+    ``mass_floor`` (-inf: as it is; the burnout split of :func:`period_step` burns up to the dry
+    mass with it)."""
+    sl = s
+    if s[MASS] < mass_floor:
+        sl = s.copy()
+        sl[MASS] = mass_floor
+    ld = loads_of(sl, u, p)
+    l_tot, m_tot, n_tot, ax, ay, az = ld[6], ld[7], ld[8], ld[12], ld[13], ld[14]
+    ia, ib, ic, thrust = ld[15], ld[16], ld[17], ld[19]
+    q1, q2, q3, q4, pr, qr, rr = s[6], s[7], s[8], s[9], s[10], s[11], s[12]
+    d_t, d_n, d_m = s[14], s[15], s[16]
+    d = np.empty(17)
+    d[0], d[1], d[2] = free * s[3], free * s[4], free * s[5]  # eq. (6)
+    d[3], d[4], d[5] = free * ax, free * ay, free * az  # eq. (4)
     # Quaternion kinematics, eq. (16), with norm control k (1 - |q|^2) q.
-    k_norm = model.quaternion_norm_gain * (1.0 - (q1 * q1 + q2 * q2 + q3 * q3 + q4 * q4))
-    dq1 = 0.5 * (q4 * p - q3 * q + q2 * r) + k_norm * q1
-    dq2 = 0.5 * (q3 * p + q4 * q - q1 * r) + k_norm * q2
-    dq3 = 0.5 * (-q2 * p + q1 * q + q4 * r) + k_norm * q3
-    dq4 = 0.5 * (-q1 * p - q2 * q - q3 * r) + k_norm * q4
+    k_norm = p[P_QNORM_GAIN] * (1.0 - (q1 * q1 + q2 * q2 + q3 * q3 + q4 * q4))
+    d[6] = free * (0.5 * (q4 * pr - q3 * qr + q2 * rr) + k_norm * q1)
+    d[7] = free * (0.5 * (q3 * pr + q4 * qr - q1 * rr) + k_norm * q2)
+    d[8] = free * (0.5 * (-q2 * pr + q1 * qr + q4 * rr) + k_norm * q3)
+    d[9] = free * (0.5 * (-q1 * pr - q2 * qr - q3 * rr) + k_norm * q4)
+    # Rotation, eq. (15) (J diagonal, eq. (11)).
+    d[10] = free * ((l_tot + qr * rr * (ib - ic)) / ia)
+    d[11] = free * ((m_tot + rr * pr * (ic - ia)) / ib)
+    d[12] = free * ((n_tot + pr * qr * (ia - ib)) / ic)
     # Mass flow, eq. (7) with Isp in seconds: |dm/dt| = T / (Isp g0).
-    dmass = -thrust / (veh.isp_s * G0)
-    # Actuators, eq. (25): first-order lags; throttle command clamped to its range,
-    # gimbal commands clamped to +-gimbal_max and slewed at most gimbal_rate_max.
-    u_t = u.throttle_cmd if act.throttle_lag_unclipped else ops.clip(u.throttle_cmd, act.throttle_min, act.throttle_max)
-    u_n = ops.clip(u.gimbal_n_cmd, -act.gimbal_max_rad, act.gimbal_max_rad)
-    u_m = ops.clip(u.gimbal_m_cmd, -act.gimbal_max_rad, act.gimbal_max_rad)
-    rate = act.gimbal_rate_max_radps
-    pf = u.faults
-    if pf is None:
-        dd_t = (u_t - d_t) / act.tau_throttle_s
-        dd_n = ops.clip((u_n - d_n) / act.tau_gimbal_n_s, -rate, rate)
-        dd_m = ops.clip((u_m - d_m) / act.tau_gimbal_m_s, -rate, rate)
-    else:  # actuator faults (ltv_plant.faults): stuck, slower throttle, slew-rate loss, bias
-        gmax = act.gimbal_max_rad
-        bn, bm = pf.gimbal_bias_rad
-        if bn != 0.0:
-            u_n = ops.clip(u.gimbal_n_cmd + bn, -gmax, gmax)
-        if bm != 0.0:
-            u_m = ops.clip(u.gimbal_m_cmd + bm, -gmax, gmax)
-        rn, rm = (rate if r is None else r for r in pf.gimbal_rate_radps)
-        tau_t = act.tau_throttle_s if pf.tau_throttle_s is None else pf.tau_throttle_s
-        dd_t = 0.0 * d_t if pf.throttle_hold else (u_t - d_t) / tau_t
-        dd_n = 0.0 * d_n if pf.gimbal_hold[0] else ops.clip((u_n - d_n) / act.tau_gimbal_n_s, -rn, rn)
-        dd_m = 0.0 * d_m if pf.gimbal_hold[1] else ops.clip((u_m - d_m) / act.tau_gimbal_m_s, -rm, rm)
-    return (
-        free * vx, free * vy, free * vz,  # eq. (6)
-        free * ax, free * ay, free * az,  # eq. (4)
-        free * dq1, free * dq2, free * dq3, free * dq4,
-        free * dp, free * dq, free * dr,
-        dmass, dd_t, dd_n, dd_m,
-    )
+    d[13] = -thrust / (p[P_ISP] * G0)
+    # Actuators, eq. (25): first-order lags; throttle command clamped to its range, gimbal commands
+    # clamped to +-gimbal_max and slewed at most gimbal_rate_max.  Actuator faults (ltv_plant.faults,
+    # the neutral values without them): stuck, slower throttle, slew-rate loss, bias.
+    gmax = p[P_GIMBAL_MAX]
+    u_t = u[U_THROTTLE] if p[P_LAG_UNCLIPPED] != 0.0 else clip(u[U_THROTTLE], p[P_T_MIN], p[P_T_MAX])
+    u_n = clip(u[U_GIMBAL_N] + u[U_BIAS_N], -gmax, gmax) if u[U_BIAS_N] != 0.0 else clip(u[U_GIMBAL_N], -gmax, gmax)
+    u_m = clip(u[U_GIMBAL_M] + u[U_BIAS_M], -gmax, gmax) if u[U_BIAS_M] != 0.0 else clip(u[U_GIMBAL_M], -gmax, gmax)
+    rn, rm = u[U_RATE_N], u[U_RATE_M]
+    d[14] = 0.0 * d_t if u[U_THROTTLE_HOLD] != 0.0 else (u_t - d_t) / u[U_TAU_THROTTLE]
+    d[15] = 0.0 * d_n if u[U_HOLD_N] != 0.0 else clip((u_n - d_n) / p[P_TAU_N], -rn, rn)
+    d[16] = 0.0 * d_m if u[U_HOLD_M] != 0.0 else clip((u_m - d_m) / p[P_TAU_M], -rm, rm)
+    return d
+
+
+@kernel
+def rk4(s, u, p, free, mass_floor, h):
+    """One classical RK4 step of :func:`derivatives_of` with step ``h`` (:mod:`ltv_plant.integrator`)."""
+    k1 = derivatives_of(s, u, p, free, mass_floor)
+    k2 = derivatives_of(stage(s, k1, 0.5 * h), u, p, free, mass_floor)
+    k3 = derivatives_of(stage(s, k2, 0.5 * h), u, p, free, mass_floor)
+    k4 = derivatives_of(stage(s, k3, h), u, p, free, mass_floor)
+    return combine(s, k1, k2, k3, k4, h)
+
+
+@kernel
+def _hermite(y0, v0, y1, v1, h, s):
+    s2, s3 = s * s, s * s * s
+    return (2 * s3 - 3 * s2 + 1) * y0 + (s3 - 2 * s2 + s) * h * v0 + (-2 * s3 + 3 * s2) * y1 + (s3 - s2) * h * v1
+
+
+@kernel
+def hermite_root(y0, v0, y1, v1, h):
+    """Fraction s in [0, 1] of the step where the cubic Hermite interpolant of y crosses 0 (bisection)."""
+    lo, hi = 0.0, 1.0
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        if _hermite(y0, v0, y1, v1, h, mid) > 0.0:
+            lo = mid
+        else:
+            hi = mid
+    return 0.5 * (lo + hi)
+
+
+@kernel
+def _interpolate(x0, x1, s, h):
+    """State at fraction s of a step: Hermite for positions (with velocities as slopes), linear otherwise."""
+    out = x0 + s * (x1 - x0)
+    for pos in range(3):
+        out[pos] = _hermite(x0[pos], x0[3 + pos], x1[pos], x1[3 + pos], h, s)
+    out[Y] = 0.0
+    return out
+
+
+@kernel
+def period_step(x, on_pad, armed, fuel_out, t, u, p, period, substeps, arm_altitude):
+    """One plant period from time ``t``: ``substeps`` RK4 steps with the inputs ``u`` held, with the
+    pad, the burnout split and the touchdown of :mod:`ltv_plant.plant`.
+
+    Returns (x, on_pad, armed, landed, fuel_out_time, t_end): a landed vehicle's x is the touchdown
+    state and t_end the touchdown instant."""
+    h = period / substeps
+    tk = t
+    m_dry = p[P_M_DRY]
+    for _ in range(substeps):
+        if on_pad:
+            on_pad = not (loads_of(x, u, p)[13] > 0.0)  # lifts off when the net vertical force would lift it
+        free = 0.0 if on_pad else 1.0
+        x_new = rk4(x, u, p, free, -math.inf, h)
+        if x[MASS] > m_dry and m_dry >= x_new[MASS]:
+            # Burnout inside this step: the thrust switches off at mass = dry, a discontinuity
+            # that RK4 stages cannot straddle (they would burn up to ~mdot*h more propellant
+            # than was loaded, and date the burnout to the end of the step).  Split the step
+            # at the cut-off instant extrapolated from the mass flow at the start of the step
+            # (exact at constant throttle): burn up to it (every stage burning, even the last
+            # one that lands on the dry mass), set the mass to dry, coast the rest of the step.
+            mdot = -derivatives_of(x, u, p, free, -math.inf)[MASS]
+            frac = min(1.0, (x[MASS] - m_dry) / (mdot * h)) if mdot > 0.0 else 1.0
+            x_b = rk4(x, u, p, free, p[P_M_ON], frac * h)
+            x_b[MASS] = m_dry
+            x_new = rk4(x_b, u, p, free, -math.inf, (1.0 - frac) * h)
+            if math.isnan(fuel_out):
+                fuel_out = tk + frac * h
+        if math.isnan(fuel_out) and x_new[MASS] <= m_dry:
+            fuel_out = tk + h
+        if x_new[Y] <= 0.0:
+            if armed:  # touchdown: the crossing on the cubic Hermite interpolant of y(t)
+                frac = hermite_root(x[Y], x[VY], x_new[Y], x_new[VY], h)
+                return _interpolate(x, x_new, frac, h), False, True, True, fuel_out, tk + frac * h
+            for i in (Y, VX, VY, VZ, 10, 11, 12):  # sank back onto the pad before arming
+                x_new[i] = 0.0
+            on_pad = True
+        armed = armed or x_new[Y] > arm_altitude
+        x = x_new
+        tk = tk + h
+    return x, on_pad, armed, False, fuel_out, t + period
+
+
+@kernel
+def output_of(x, stopped, u, p):
+    """The plant output at state ``x``: (specific force (3, body), local acceleration (3; zero when
+    ``stopped``: landed or on the pad), thrust)."""
+    ld = loads_of(x, u, p)
+    if stopped:
+        return ld[9], ld[10], ld[11], 0.0 * ld[12], 0.0 * ld[13], 0.0 * ld[14], ld[19]
+    return ld[9], ld[10], ld[11], ld[12], ld[13], ld[14], ld[19]
+
+
+@kernel
+def period_step_members(xs, on_pad, armed, landed, fuel_out, t_state, t, us, ps, period, substeps, arm_altitude,
+                        outputs):
+    """:func:`period_step` and :func:`output_of` for each member (column) of a batch, in place.
+
+    ``xs`` (17, N) states, ``us`` (N_INPUT, N) inputs, ``ps`` (N_PARAM, N) parameters; a member
+    already landed keeps its state (its time advances by a period).  ``outputs`` (7, N) receives
+    :func:`output_of` at the new states."""
+    for j in range(xs.shape[1]):
+        u, p = us[:, j].copy(), ps[:, j].copy()
+        if landed[j]:
+            t_state[j] = t_state[j] + period
+        else:
+            x, on_pad[j], armed[j], landed[j], fuel_out[j], t_state[j] = period_step(
+                xs[:, j].copy(), on_pad[j], armed[j], fuel_out[j], t, u, p, period, substeps, arm_altitude)
+            xs[:, j] = x
+        o = output_of(xs[:, j].copy(), landed[j] or on_pad[j], u, p)
+        for i in range(7):
+            outputs[i, j] = o[i]
+
+
+@kernel
+def unfaulted_inputs(p, throttle_cmd, gimbal_n_cmd, gimbal_m_cmd, roll_deflection, wind_x, wind_y, wind_z):
+    """The input vector of these controls without faults (the neutral fault values)."""
+    u = np.empty(N_INPUT)
+    u[U_THROTTLE], u[U_GIMBAL_N], u[U_GIMBAL_M], u[U_ROLL] = throttle_cmd, gimbal_n_cmd, gimbal_m_cmd, roll_deflection
+    u[U_WIND_X], u[U_WIND_Y], u[U_WIND_Z] = wind_x, wind_y, wind_z
+    u[U_THRUST_SCALE], u[U_TAU_THROTTLE], u[U_THROTTLE_HOLD], u[U_HOLD_N], u[U_HOLD_M] = 1.0, p[P_TAU_T], 0.0, 0.0, 0.0
+    u[U_RATE_N], u[U_RATE_M], u[U_BIAS_N], u[U_BIAS_M] = p[P_GIMBAL_RATE], p[P_GIMBAL_RATE], 0.0, 0.0
+    return u
+
+
+# ----------------------------------------------------------------------------- Python entry points
+
+def _vectors(s, u: Controls, model: PlantModel):
+    p = model_params(model)
+    faults = u.faults if type(u.faults).__name__ == "PlantFaultInputs" else None
+    return np.asarray(s, dtype=float), input_vector(u, p, faults), p
+
+
+def loads(s, u: Controls, model: PlantModel):
+    """Forces and moments of eqs. (22)-(28), (35) and the acceleration of eq. (4) (:func:`loads_of`)
+    at the state tuple ``s``: ((X^A, Y^A, Z^A), (X^T, Y^T, Z^T), (L, M, N), specific force,
+    acceleration, (A, B, C), burning, thrust)."""
+    v = loads_of(*_vectors(s, u, model))
+    return v[0:3], v[3:6], v[6:9], v[9:12], v[12:15], v[15:18], v[18], v[19]
+
+
+def derivatives(s, u: Controls, model: PlantModel, free: float = 1.0) -> tuple:
+    """Time derivative of the state tuple ``s`` (:func:`derivatives_of`)."""
+    return tuple(derivatives_of(*_vectors(s, u, model), float(free), -math.inf).tolist())

@@ -1,12 +1,32 @@
-"""Fixed-step classical Runge-Kutta (RK4) on tuples of floats or arrays."""
+"""Fixed-step classical Runge-Kutta (RK4): its stage and combination formulas, written once.
+
+:func:`stage` and :func:`combine` are compiled kernels (:mod:`ltv_plant.jit`) on float64
+arrays; the plant's RK4 (:func:`ltv_plant.dynamics.rk4`) and the generic :func:`rk4_step`
+(any ``f``, used by the tests of the scheme) are both made of them."""
 from __future__ import annotations
+
+import numpy as np
+
+from .jit import kernel
+
+
+@kernel
+def stage(s, k, c):
+    """The stage point s + c k."""
+    return s + c * k
+
+
+@kernel
+def combine(s, k1, k2, k3, k4, h):
+    """The RK4 step s + h/6 (k1 + 2 k2 + 2 k3 + k4)."""
+    return s + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
 
 
 def rk4_step(f, s, h):
-    """One RK4 step of ds/dt = f(s) with step h; ``s`` is a tuple of components."""
-    k1 = f(s)
-    k2 = f(tuple(a + 0.5 * h * b for a, b in zip(s, k1)))
-    k3 = f(tuple(a + 0.5 * h * b for a, b in zip(s, k2)))
-    k4 = f(tuple(a + h * b for a, b in zip(s, k3)))
-    h6 = h / 6.0
-    return tuple(a + h6 * (b1 + 2.0 * b2 + 2.0 * b3 + b4) for a, b1, b2, b3, b4 in zip(s, k1, k2, k3, k4))
+    """One RK4 step of ds/dt = f(s) with step h for any Python ``f`` (``s`` an array or a tuple)."""
+    s = np.asarray(s, dtype=float)
+    k1 = np.asarray(f(s), dtype=float)
+    k2 = np.asarray(f(stage(s, k1, 0.5 * h)), dtype=float)
+    k3 = np.asarray(f(stage(s, k2, 0.5 * h)), dtype=float)
+    k4 = np.asarray(f(stage(s, k3, h)), dtype=float)
+    return combine(s, k1, k2, k3, k4, h)

@@ -23,10 +23,11 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .dynamics import IDX, N_STATE, STATE_FIELDS, Controls, PlantModel, derivatives, loads
-from .faults import FaultSchedule, apply_link, apply_rcs, link_initial_state, plant_fault_inputs
-from .integrator import rk4_step
-from .ops import SCALAR, ops_for
+from .dynamics import (IDX, N_INPUT, N_STATE, P_GIMBAL_RATE, P_TAU_T, STATE_FIELDS, U_BIAS_M, U_BIAS_N, U_HOLD_M,
+                       U_HOLD_N, U_RATE_M, U_RATE_N, U_TAU_THROTTLE, U_THROTTLE_HOLD, U_THRUST_SCALE, Controls,
+                       PlantModel, input_vector, model_params, output_of, period_step, period_step_members)
+from .faults import (FaultSchedule, PlantFaultInputs, apply_link, apply_rcs, link_initial_state,
+                     plant_fault_inputs)
 from .quaternion import from_pitch
 
 Y, VX, VY, VZ, MASS = IDX["y"], IDX["vx"], IDX["vy"], IDX["vz"], IDX["mass"]
@@ -77,10 +78,9 @@ class Plant:
     for, every leaf of the state -- the 17 components of ``x``, ``t``, the flags
     ``on_pad``, ``armed``, ``landed`` and ``fuel_out_time_s`` -- is an (N,) array
     and ``touchdown`` is always a :class:`Touchdown` whose ``time_s`` is NaN for the
-    members still flying (its ``state`` is then ``x``).  The same equations run on
-    the arrays; the branches of the scalar step (pad, burnout split, touchdown
-    interpolation, sinking onto the pad) become masks, and a landed member is
-    frozen.  Each member gives the bits of a scalar step with its own parameters.
+    members still flying (its ``state`` is then ``x``).  Each member runs the compiled
+    period of a single state (:func:`ltv_plant.dynamics.period_step_members`) with its
+    own parameters, so it gets the bits of a scalar step; a landed member is frozen.
     """
 
     model: PlantModel = PlantModel()
@@ -119,87 +119,54 @@ class Plant:
                           full(math.nan), Touchdown(full(math.nan), xb))
 
     def output(self, state: PlantState, u: Controls) -> PlantOutput:
-        ops = ops_for(state.x[0])
-        _, _, _, sf, acc, _, _, thrust = loads(state.x, u, self.model, ops)
-        stopped = ops.lor(state.landed, state.on_pad)
-        if ops.any(stopped):
-            acc = tuple(ops.where(stopped, 0.0 * a, a) for a in acc)
-        return PlantOutput(state.t, state.x, sf, acc, thrust, state.landed, state.touchdown)
+        """The output at ``state`` with the controls ``u`` (:func:`ltv_plant.dynamics.output_of`)."""
+        p = model_params(self.model)
+        if not _is_batch(state):
+            uv = input_vector(u, p, _plant_faults(u))
+            o = output_of(np.array(state.x, dtype=float), bool(state.landed or state.on_pad), uv, p)
+            return PlantOutput(state.t, state.x, o[0:3], o[3:6], o[6], state.landed, state.touchdown)
+        xs = np.array(state.x, dtype=float)
+        us, ps = _member_vectors(u, p, xs.shape[1])
+        stopped = np.logical_or(state.landed, state.on_pad)
+        o = np.empty((7, xs.shape[1]))
+        for j in range(xs.shape[1]):
+            o[:, j] = output_of(xs[:, j].copy(), bool(stopped[j]), us[:, j].copy(), ps[:, j].copy())
+        return PlantOutput(state.t, state.x, tuple(o[0:3]), tuple(o[3:6]), o[6], state.landed, state.touchdown)
 
     def step(self, t: float, state: PlantState, u: Controls, rng=None) -> tuple[PlantState, PlantOutput]:
-        """Advance one period; returns the new state and the output at the new time."""
-        ops = ops_for(state.x[0])
-        if not ops.is_batch and state.landed:
-            new = state._replace(t=t + self.period_s)
-            return new, self.output(new, u)
-        if self.faults and not ops.is_batch:
-            state, u = self._apply_faults(state, u)
-        elif u.faults is not None:  # an Activity for a plant without faults
-            u = u._replace(faults=None)
-        model, h = self.model, self.dt_s
-        where, land, lor, lnot = ops.where, ops.land, ops.lor, ops.lnot
-        x, on_pad, armed, landed = state.x, state.on_pad, state.armed, state.landed
-        fuel_out = state.fuel_out_time_s
-        t_td = state.touchdown.time_s if ops.is_batch else math.nan
-        tk = t
-        m_dry = model.vehicle.mass_dry_kg
-        for _ in range(self.substeps):
-            flying = lnot(landed)
-            if ops.any(on_pad):
-                ay = loads(x, u, model, ops)[4][1]
-                on_pad = land(on_pad, lnot(ay > 0.0))
-            free = where(on_pad, 0.0, 1.0)
-            f = lambda s: derivatives(s, u, model, ops, free)  # noqa: E731
-            x_new = rk4_step(f, x, h)
-            burn = land(flying, land(x[MASS] > m_dry, m_dry >= x_new[MASS]))
-            if ops.any(burn):
-                # Burnout inside this step: the thrust switches off at mass = dry, a discontinuity
-                # that RK4 stages cannot straddle (they would burn up to ~mdot*h more propellant
-                # than was loaded, and date the burnout to the end of the step).  Split the step
-                # at the cut-off instant extrapolated from the mass flow at the start of the step
-                # (exact at constant throttle): burn up to it (every stage burning, even the last
-                # one that lands on the dry mass), set the mass to dry, coast the rest of the step.
-                mdot = -f(x)[MASS]
-                burning = mdot > 0.0
-                frac = where(burning, ops.minimum(1.0, (x[MASS] - m_dry) / where(burning, mdot * h, 1.0)), 1.0)
-                m_on = ops.nextafter(m_dry, math.inf)
-                x_b = rk4_step(lambda s: f((*s[:MASS], ops.maximum(s[MASS], m_on), *s[MASS + 1:])), x, frac * h)
-                x_s = rk4_step(f, (*x_b[:MASS], m_dry, *x_b[MASS + 1:]), (1.0 - frac) * h)
-                x_new = tuple(where(burn, a, b) for a, b in zip(x_s, x_new))
-                fuel_out = where(land(burn, ops.isnan(fuel_out)), tk + frac * h, fuel_out)
-            fuel_out = where(land(flying, land(ops.isnan(fuel_out), x_new[MASS] <= m_dry)), tk + h, fuel_out)
-            down = land(flying, x_new[Y] <= 0.0)
-            touch = land(down, armed)
-            if ops.any(touch):
-                frac = _hermite_root(x[Y], x[VY], x_new[Y], x_new[VY], h, ops=ops)
-                xt = _interpolate(x, x_new, frac, h)
-                if not ops.is_batch:
-                    td = Touchdown(tk + frac * h, xt)
-                    new = PlantState(td.time_s, xt, False, True, True, fuel_out, td, state.link)
-                    return new, self.output(new, u)
-                t_td = where(touch, tk + frac * h, t_td)
-                x_new = tuple(where(touch, a, b) for a, b in zip(xt, x_new))
-                on_pad = land(on_pad, lnot(touch))
-                landed = lor(landed, touch)
-            sink = land(down, lnot(armed))
-            if ops.any(sink):  # sank back onto the pad before arming
-                x_new = list(x_new)
-                for i in (Y, VX, VY, VZ, IDX["p"], IDX["q"], IDX["r"]):
-                    x_new[i] = where(sink, 0.0, x_new[i])
-                x_new = tuple(x_new)
-                on_pad = lor(on_pad, sink)
-            armed = lor(armed, land(flying, x_new[Y] > self.touchdown_arm_altitude_m))
-            if ops.is_batch:
-                x = tuple(where(flying, a, b) for a, b in zip(x_new, x))
-            else:
-                x = x_new
-            tk = tk + h
-        if not ops.is_batch:
-            new = PlantState(t + self.period_s, x, on_pad, armed, False, fuel_out, None, state.link)
-            return new, self.output(new, u)
-        t_new = where(landed, where(state.landed, state.t + self.period_s, t_td), t + self.period_s)
-        new = PlantState(t_new, x, on_pad, armed, landed, fuel_out, Touchdown(t_td, x))
-        return new, self.output(new, u)
+        """Advance one period; returns the new state and the output at the new time
+        (:func:`ltv_plant.dynamics.period_step`, the same compiled code for one state and for each
+        member of a batch)."""
+        p = model_params(self.model)
+        if not _is_batch(state):
+            if state.landed:
+                new = state._replace(t=t + self.period_s)
+                return new, self.output(new, u)
+            if self.faults:
+                state, u = self._apply_faults(state, u)
+            uv = input_vector(u, p, _plant_faults(u))
+            x, on_pad, armed, landed, fuel_out, t_end = period_step(
+                np.array(state.x, dtype=float), bool(state.on_pad), bool(state.armed), float(state.fuel_out_time_s),
+                float(t), uv, p, self.period_s, self.substeps, self.touchdown_arm_altitude_m)
+            o = output_of(x, landed or on_pad, uv, p)
+            xt = tuple(x.tolist())
+            td = Touchdown(t_end, xt) if landed else None
+            new = PlantState(t_end, xt, on_pad, armed, landed, fuel_out, td, state.link)
+            return new, PlantOutput(t_end, xt, o[0:3], o[3:6], o[6], landed, td)
+        xs = np.array(state.x, dtype=float)
+        n = xs.shape[1]
+        us, ps = _member_vectors(u, p, n)
+        on_pad, armed = np.array(state.on_pad, dtype=bool), np.array(state.armed, dtype=bool)
+        landed, was_landed = np.array(state.landed, dtype=bool), np.asarray(state.landed, dtype=bool)
+        fuel_out, t_state = np.array(state.fuel_out_time_s, dtype=float), np.array(state.t, dtype=float)
+        o = np.empty((7, n))
+        period_step_members(xs, on_pad, armed, landed, fuel_out, t_state, float(t), us, ps, self.period_s,
+                            self.substeps, self.touchdown_arm_altitude_m, o)
+        t_td = np.where(landed & ~was_landed, t_state, state.touchdown.time_s)
+        x = tuple(xs)
+        td = Touchdown(t_td, x)
+        new = PlantState(t_state, x, on_pad, armed, landed, fuel_out, td)
+        return new, PlantOutput(t_state, x, tuple(o[0:3]), tuple(o[3:6]), o[6], landed, td)
 
     def _apply_faults(self, state: PlantState, u: Controls) -> tuple[PlantState, Controls]:
         """The faults inside the plant (ltv_plant.faults) for this step: the command link (delay, loss),
@@ -233,28 +200,27 @@ def _batch_size(vehicle) -> int | None:
     return None
 
 
-def _hermite(y0, v0, y1, v1, h, s):
-    s2, s3 = s * s, s * s * s
-    return (2 * s3 - 3 * s2 + 1) * y0 + (s3 - 2 * s2 + s) * h * v0 + (-2 * s3 + 3 * s2) * y1 + (s3 - s2) * h * v1
+def _is_batch(state: PlantState) -> bool:
+    return isinstance(state.x[0], np.ndarray) and state.x[0].ndim > 0
 
 
-def _hermite_root(y0, v0, y1, v1, h, iterations=60, ops=SCALAR):
-    """Fraction s in [0, 1] of the step where the cubic Hermite interpolant of y crosses 0 (bisection)."""
-    lo, hi = 0.0 * y0, 0.0 * y0 + 1.0
-    for _ in range(iterations):
-        mid = 0.5 * (lo + hi)
-        above = _hermite(y0, v0, y1, v1, h, mid) > 0.0
-        lo, hi = ops.where(above, mid, lo), ops.where(above, hi, mid)
-    return 0.5 * (lo + hi)
+def _plant_faults(u: Controls):
+    """The engine/TVC faults inside ``u`` (a PlantFaultInputs after ``_apply_faults``), else None."""
+    return u.faults if isinstance(u.faults, PlantFaultInputs) else None
 
 
-def _interpolate(x0, x1, s, h):
-    """State at fraction s of a step: Hermite for positions (with velocities as slopes), linear otherwise."""
-    out = [a + s * (b - a) for a, b in zip(x0, x1)]
-    for pos, vel in ((0, VX), (1, VY), (2, VZ)):
-        out[pos] = _hermite(x0[pos], x0[vel], x1[pos], x1[vel], h, s)
-    out[Y] = 0.0
-    return tuple(out)
+def _member_vectors(u: Controls, p: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """(N_INPUT, n) inputs (no faults: the batch engine flies faulted members one by one) and
+    (N_PARAM, n) parameters of a batch."""
+    us = np.empty((N_INPUT, n))
+    for i, v in enumerate((u.throttle_cmd, u.gimbal_n_cmd, u.gimbal_m_cmd, u.roll_deflection,
+                           u.wind_x, u.wind_y, u.wind_z)):
+        us[i] = v
+    ps = p if p.ndim == 2 else np.repeat(p[:, None], n, axis=1)
+    us[U_THRUST_SCALE], us[U_TAU_THROTTLE], us[U_THROTTLE_HOLD], us[U_HOLD_N], us[U_HOLD_M] = (
+        1.0, ps[P_TAU_T], 0.0, 0.0, 0.0)
+    us[U_RATE_N], us[U_RATE_M], us[U_BIAS_N], us[U_BIAS_M] = ps[P_GIMBAL_RATE], ps[P_GIMBAL_RATE], 0.0, 0.0
+    return us, ps
 
 
 def state_dict(x) -> dict:

@@ -76,23 +76,3 @@ class ActuatorParams:
     # may have simulated (issue 10: it is what lets the raw law fly the section 6.3 noise); paper
     # reproduction only (scenario key actuators.throttle_lag: unclipped), not a real actuator.
     throttle_lag_unclipped: bool = False
-
-
-def mass_properties(vehicle: VehicleParams, mass, ops):
-    """Centre of mass and inertia at the current mass, linear in mass (Table 12, 5.1a).
-
-    Returns (x_cm [m from the top], A, B, C [kg m^2]).  The mass is clamped to
-    [dry, initial] for the interpolation."""
-    m0 = vehicle.mass_initial_kg
-    m1 = vehicle.mass_dry_kg
-    s = ops.clip((m0 - mass) / (m0 - m1), 0.0, 1.0)  # 0 full, 1 dry
-    xcm = vehicle.x_cm_initial_m + s * (vehicle.x_cm_final_m - vehicle.x_cm_initial_m)
-    ai, bi, ci = vehicle.inertia_initial_kgm2
-    af, bf, cf = vehicle.inertia_final_kgm2
-    k = vehicle.inertia_scale
-    return (
-        xcm,
-        k * (ai + s * (af - ai)),
-        k * (bi + s * (bf - bi)),
-        k * (ci + s * (cf - ci)),
-    )

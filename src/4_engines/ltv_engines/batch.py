@@ -7,17 +7,19 @@ parameters, and for the envelope sweeps the mission's speed, altitude, distance,
 braking altitude -- are (N,) arrays, and :func:`fly_batch` runs the loop of
 that :func:`ltv_engines.inprocess.fly` runs, :func:`ltv_engines.tick.step_blocks`, on states whose
 leaves are (N,) arrays: the same blocks in the same order at the same rates (plant output
--> wind -> sensors -> GNC -> RCS -> plant step).  There is no second copy of the physics or of the guidance law: ``Plant.step``,
-``Navigator.step``, ``Guidance.step`` (phase manager, reference shaping, the Newton
-trim solve, the law (18)-(21)), the sensors, the wind and the PWPF are written with
-:mod:`ltv_plant.ops` and evaluate on floats or on member arrays.  The sensor and wind
+-> wind -> sensors -> GNC -> RCS -> plant step).  There is no second copy of the physics or of the guidance law:
+``Navigator.step``, ``Guidance.step`` (phase manager, reference shaping, the law (18)-(21)), the
+sensors, the wind and the PWPF are written with :mod:`ltv_plant.ops` and evaluate on floats or on
+member arrays; ``Plant.step`` and the Newton trim solve run their compiled scalar kernels
+(:mod:`ltv_plant.jit`) member by member in a compiled loop.  The sensor and wind
 blocks draw each member's numbers from that member's own generators, a block of ticks
 ahead (:class:`ltv_plant.draws.MemberDraws`: the same numbers in the same order).
 
 Bit-identity.  Member i of a batch gives the very bits of the scalar in-process engine
 flown with the same scenario and seed (and so of the ROS engine): every operation is
 either correctly rounded (+ - * / sqrt, the same in Python and numpy) or the same
-numpy ufunc in both paths (exp, log, sin, cos, atan2: see :mod:`ltv_plant.ops`), the
+numpy ufunc in both paths (exp, log, sin, cos, atan2: see :mod:`ltv_plant.ops`) or the same
+compiled kernel (the plant and the trim: :mod:`ltv_plant.jit`), the
 expressions are the same code in the same order, branches are per-member masks, and
 members never interact.  ``tests/test_batch.py`` asserts it on the touchdown and the
 whole final state.

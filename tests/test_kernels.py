@@ -1,0 +1,113 @@
+"""The compiled kernels of the model (ltv_plant.jit) give the bits of the Python they compile.
+
+Independent truth: CPython's interpreter running the same source.  Each kernel's compiled
+result is compared bit for bit (float.hex) with its ``py_func`` (the source interpreted, its
+callees compiled) over random states and inputs, and a whole short flight is compared with
+the one flown with ``LTV_JIT=0`` (every kernel interpreted) in a fresh process."""
+from __future__ import annotations
+
+import json
+import math
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from ltv_gnc.trim import solve_trim_of
+from ltv_plant import dynamics as D
+from ltv_plant.aero import sphere_cd
+from ltv_plant.atmosphere import density_viscosity
+from ltv_plant.jit import ENABLED
+
+ROOT = Path(__file__).resolve().parents[1]
+pytestmark = pytest.mark.skipif(not ENABLED, reason="numba absent or LTV_JIT=0: nothing is compiled")
+
+
+def _hex(values) -> list[str]:
+    return [float(v).hex() for v in np.ravel(np.asarray(values, dtype=float))]
+
+
+def _random_case(rng):
+    th = rng.uniform(0.0, math.pi)
+    axis = rng.normal(size=3)
+    axis /= np.linalg.norm(axis)
+    q = (*(axis * math.sin(th / 2)), math.cos(th / 2))
+    x = np.array((*rng.normal(0, 50, 3), *rng.normal(0, 15, 3), *q, *rng.normal(0, 0.5, 3),
+                  rng.uniform(29.0, 101.0), rng.uniform(-0.1, 1.1), *rng.normal(0, 0.1, 2)))
+    x[1] = abs(x[1])
+    p = D.model_params(D.PlantModel())
+    u = D.unfaulted_inputs(p, rng.uniform(-0.2, 1.2), *rng.normal(0, 0.2, 3), *rng.normal(0, 5, 3))
+    if rng.random() < 0.5:  # engine/TVC faults
+        u[D.U_THRUST_SCALE], u[D.U_BIAS_N], u[D.U_RATE_M] = rng.uniform(0, 1), rng.normal(0, 0.05), 0.3
+        u[D.U_HOLD_N] = float(rng.random() < 0.5)
+    return x, u, p
+
+
+def test_model_functions_compiled_equal_interpreted():
+    rng = np.random.default_rng(7)
+    for _ in range(400):
+        h, re = rng.uniform(-100.0, 3000.0), 10.0 ** rng.uniform(-1.0, 7.0)
+        assert _hex(density_viscosity(h)) == _hex(density_viscosity.py_func(h))
+        assert _hex([sphere_cd(re)]) == _hex([sphere_cd.py_func(re)])
+        x, u, p = _random_case(rng)
+        assert _hex(D.loads_of(x, u, p)) == _hex(D.loads_of.py_func(x, u, p))
+        free, floor = float(rng.random() < 0.8), (-math.inf if rng.random() < 0.7 else p[D.P_M_ON])
+        assert _hex(D.derivatives_of(x, u, p, free, floor)) == _hex(D.derivatives_of.py_func(x, u, p, free, floor))
+        assert _hex(D.rk4(x, u, p, free, floor, 0.01)) == _hex(D.rk4.py_func(x, u, p, free, floor, 0.01))
+
+
+def test_period_step_compiled_equals_interpreted_through_burnout_and_touchdown():
+    """States near the dry mass (burnout split) and just above the ground, falling (touchdown)."""
+    rng = np.random.default_rng(11)
+    p = D.model_params(D.PlantModel())
+    landed = burnt = 0
+    for i in range(300):
+        x, u, _ = _random_case(rng)
+        if i % 3 == 0:
+            x[D.MASS] = p[D.P_M_DRY] + rng.uniform(0.0, 0.05)
+            u[D.U_THROTTLE] = x[D.IDX["throttle"]] = 1.0
+        if i % 3 == 1:
+            x[D.Y], x[D.VY] = rng.uniform(0.0, 0.3), -rng.uniform(0.5, 20.0)
+        args = (bool(rng.random() < 0.2), bool(rng.random() < 0.8), math.nan, 1.5, u, p, 0.02, 2, 1.0)
+        a, b = D.period_step(x.copy(), *args), D.period_step.py_func(x.copy(), *args)
+        assert _hex(a[0]) == _hex(b[0]) and _hex(a[1:]) == _hex(b[1:])
+        landed += a[3]
+        burnt += not math.isnan(a[4])
+    assert landed > 20 and burnt > 10, (landed, burnt)  # both branches were exercised
+
+
+def test_trim_compiled_equals_interpreted():
+    rng = np.random.default_rng(3)
+    p = D.model_params(D.PlantModel())
+    for _ in range(100):
+        args = (p, rng.uniform(-8, 8), rng.uniform(-8, 8), rng.uniform(0, 2500), rng.uniform(35, 100), False,
+                0.0, 0.0, 0.0, 1e-10, 30)
+        a, b = solve_trim_of(*args), solve_trim_of.py_func(*args)
+        assert _hex(a[:5]) == _hex(b[:5]) and a[5:] == b[5:]
+
+
+FLIGHT = """
+import json, sys
+from ltv_assembly.scenario import load
+from ltv_assembly.build import build
+from ltv_engines.inprocess import fly
+cfg = load(sys.argv[1], {"run": {"timeout_s": 6.0}, "sensors": {"enabled": True}})
+system, rngs = build(cfg, 5)
+r = fly(system, rngs)
+print(json.dumps([float(v).hex() for v in r.plant_state.x] + [float(r.history[:, 1:].sum()).hex()]))
+"""
+
+
+def test_a_flight_with_every_kernel_interpreted_has_the_same_bits():
+    """A 6 s noisy case 1 flight (300 ticks) with LTV_JIT=0 (no kernel compiled) and compiled."""
+    out = {}
+    for jit in ("1", "0"):
+        env = {**os.environ, "LTV_JIT": jit}
+        proc = subprocess.run([sys.executable, "-c", FLIGHT, str(ROOT / "scenarios" / "case1.yaml")], env=env,
+                              capture_output=True, text=True, timeout=300, cwd=ROOT)
+        assert proc.returncode == 0, proc.stderr
+        out[jit] = json.loads(proc.stdout.strip().splitlines()[-1])
+    assert out["1"] == out["0"]
