@@ -25,14 +25,58 @@ members that diverge report non-finite commands) instead of raising.
 """
 from __future__ import annotations
 
+import functools
+import importlib.util
 import os
+import sys
 
-try:  # numba is a dependency (requirements.lock); the fallback keeps the model importable without it
+_FLAGS = dict(cache=True, error_model="numpy", nogil=True)
+_PENDING: list["_Deferred"] = []  # kernels defined before the first call, in definition order
+_numba = None  # the numba module once the kernels are compiled
+
+
+def enabled() -> bool:
+    """True when the kernels are compiled (numba importable and ``LTV_JIT`` is not 0)."""
+    return os.environ.get("LTV_JIT", "1") != "0" and importlib.util.find_spec("numba") is not None
+
+
+ENABLED = enabled()
+
+
+class _Deferred:
+    """A kernel before the first call of any kernel: importing numba (about 0.5 s) and setting up
+    its compiler (another 0.5 s) is left to the processes that fly (the recorder, the sensors and
+    the RCS nodes never do).  The first call compiles (or loads from the cache) every kernel and
+    puts the compiled functions in place of these stand-ins in the model's modules, so kernels
+    that call kernels see compiled functions."""
+
+    def __init__(self, fn):
+        self.py_func = fn
+        self.compiled = None
+        functools.update_wrapper(self, fn)
+
+    def __call__(self, *args):
+        if self.compiled is None:
+            _compile_pending()
+        return self.compiled(*args)
+
+
+def _compile_pending() -> None:
+    global _numba
     import numba
-except ImportError:  # pragma: no cover - exercised with numba absent
-    numba = None
 
-ENABLED = numba is not None and os.environ.get("LTV_JIT", "1") != "0"
+    _numba = numba
+    for d in _PENDING:
+        d.compiled = numba.njit(**_FLAGS)(d.py_func)
+    swap = {id(d): d.compiled for d in _PENDING}
+    _PENDING.clear()
+    for mod in list(sys.modules.values()):
+        names = getattr(mod, "__dict__", None)
+        if names is None or not str(getattr(mod, "__name__", "")).startswith("ltv"):
+            continue
+        for k, v in list(names.items()):
+            if isinstance(v, _Deferred) and id(v) in swap:
+                names[k] = swap[id(v)]
 
 
 def kernel(fn):
@@ -42,4 +86,8 @@ def kernel(fn):
     if not ENABLED:
         fn.py_func = fn
         return fn
-    return numba.njit(cache=True, error_model="numpy", nogil=True)(fn)
+    if _numba is not None:  # a module imported after the first kernel call
+        return _numba.njit(**_FLAGS)(fn)
+    d = _Deferred(fn)
+    _PENDING.append(d)
+    return d
