@@ -16,7 +16,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ltv_plant.dynamics import IDX, N_STATE, P_GRAVITY, P_T0, PlantModel, loads_of, model_params, unfaulted_inputs
+from ltv_plant.dynamics import (IDX, N_STATE, P_GRAVITY, P_T0, U_GIMBAL_N, U_THROTTLE, PlantModel, loads_of, model_params,
+                                unfaulted_inputs)
 from ltv_plant.jit import kernel
 
 IDX_Y, IDX_VX, IDX_VY, IDX_Q3, IDX_Q4 = IDX["y"], IDX["vx"], IDX["vy"], IDX["q3"], IDX["q4"]
@@ -34,22 +35,32 @@ class Trim(NamedTuple):
 
 
 @kernel
-def _residual_of(p, vx, vy, altitude, mass, q3, xt, yt, wind_x, wind_y, wind_z):
-    """Residual of eqs. (40)-(41) at unknowns (q3, X^T, Y^T): (ax, ay, N/C) of the plant's loads."""
+def _residual_of(p, s, u, vx, vy, altitude, mass, q3, xt, yt):
+    """Residual of eqs. (40)-(41) at unknowns (q3, X^T, Y^T): (ax, ay, N/C) of the plant's loads.
+
+    ``s`` and ``u`` are the state and input vectors to fill (zeros but the entries set here, and
+    the wind in ``u``: :func:`_trim_vectors`)."""
     throttle = math.sqrt(xt * xt + yt * yt) / p[P_T0]  # eq. (42)
     gimbal_n = -math.atan2(yt, xt)
-    s = np.zeros(N_STATE)
     s[IDX_Y], s[IDX_VX], s[IDX_VY], s[IDX_Q3], s[IDX_Q4] = altitude, vx, vy, q3, math.sqrt(max(0.0, 1.0 - q3 * q3))
     s[IDX_MASS], s[IDX_THROTTLE], s[IDX_GIMBAL_N] = mass, throttle, gimbal_n
-    ld = loads_of(s, unfaulted_inputs(p, throttle, gimbal_n, 0.0, 0.0, wind_x, wind_y, wind_z), p)
+    u[U_THROTTLE], u[U_GIMBAL_N] = throttle, gimbal_n
+    ld = loads_of(s, u, p)
     return ld[12], ld[13], ld[8] / ld[17]
+
+
+@kernel
+def _trim_vectors(p, wind_x, wind_y, wind_z):
+    """The state and input vectors of :func:`_residual_of` (state on the trim plane, no faults)."""
+    return np.zeros(N_STATE), unfaulted_inputs(p, 0.0, 0.0, 0.0, 0.0, wind_x, wind_y, wind_z)
 
 
 def residual(model: PlantModel, vx, vy, altitude, mass, unknowns, wind=(0.0, 0.0, 0.0)):
     """Residual of eqs. (40)-(41) for unknowns (q3, X^T, Y^T), scaled to accelerations."""
     q3, xt, yt = (float(v) for v in unknowns)
-    return np.array(_residual_of(model_params(model), float(vx), float(vy), float(altitude), float(mass),
-                                 q3, xt, yt, *map(float, wind)))
+    p = model_params(model)
+    s, u = _trim_vectors(p, *map(float, wind))
+    return np.array(_residual_of(p, s, u, float(vx), float(vy), float(altitude), float(mass), q3, xt, yt))
 
 
 @kernel
@@ -87,17 +98,17 @@ def solve_trim_of(p, vx, vy, altitude, mass, has_guess, guess_q3, guess_throttle
     done = False
     iterations = max_iter
     jac = np.empty((3, 3))
+    s, u = _trim_vectors(p, 0.0, 0.0, 0.0)
     for it in range(1, max_iter + 1):
-        f0, f1, f2 = _residual_of(p, vx, vy, altitude, mass, z[0], z[1], z[2], 0.0, 0.0, 0.0)
+        f0, f1, f2 = _residual_of(p, s, u, vx, vy, altitude, mass, z[0], z[1], z[2])
         if max(max(abs(f0), abs(f1)), abs(f2)) < tol:
             iterations = it
             done = True
             break
         for j in range(3):
             dz = FD_SCALE[j] * max(1.0, abs(z[j]))
-            zj = z.copy()
-            zj[j] = z[j] + dz
-            g0, g1, g2 = _residual_of(p, vx, vy, altitude, mass, zj[0], zj[1], zj[2], 0.0, 0.0, 0.0)
+            g0, g1, g2 = _residual_of(p, s, u, vx, vy, altitude, mass, z[0] + dz if j == 0 else z[0],
+                                      z[1] + dz if j == 1 else z[1], z[2] + dz if j == 2 else z[2])
             jac[0, j], jac[1, j], jac[2, j] = (g0 - f0) / dz, (g1 - f1) / dz, (g2 - f2) / dz
         s0, s1, s2 = _solve3(jac[0, 0], jac[1, 0], jac[2, 0], jac[0, 1], jac[1, 1], jac[2, 1],
                              jac[0, 2], jac[1, 2], jac[2, 2], f0, f1, f2)

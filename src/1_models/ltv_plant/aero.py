@@ -24,20 +24,16 @@ RE_MAX = 1.0e6
 
 
 @kernel
-def _pow(x, e):
-    return math.exp(e * math.log(x))
-
-
-@kernel
 def sphere_cd(reynolds):
     """Drag coefficient of a sphere at Reynolds number ``reynolds`` (a float, clamped; compiled)."""
     re = RE_MIN if reynolds < RE_MIN else (RE_MAX if reynolds > RE_MAX else reynolds)
     r5 = re / 5.0
     rc = re / 263000.0
     rm = re / 1.0e6
+    log_rc = math.log(rc)  # x^e as exp(e log x), the log shared by the two powers of rc
     return (
         24.0 / re
-        + 2.6 * r5 / (1.0 + _pow(r5, 1.52))
-        + 0.411 * _pow(rc, -7.94) / (1.0 + _pow(rc, -8.0))
+        + 2.6 * r5 / (1.0 + math.exp(1.52 * math.log(r5)))
+        + 0.411 * math.exp(-7.94 * log_rc) / (1.0 + math.exp(-8.0 * log_rc))
         + 0.25 * rm / (1.0 + rm)
     )

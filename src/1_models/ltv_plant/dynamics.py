@@ -215,8 +215,8 @@ def loads_of(s, u, p):
 
 
 @kernel
-def derivatives_of(s, u, p, free, mass_floor):
-    """Time derivative of the state vector ``s`` (a new float64 array).
+def derivatives_into(d, s, u, p, free, mass_floor):
+    """Time derivative of the state vector ``s``, written into ``d`` (returned).
 
     ``free`` is 1 in flight and 0 while the vehicle rests on the pad (the pad reaction cancels
     the translational and rotational accelerations).  The loads see the mass as at least
@@ -231,7 +231,6 @@ def derivatives_of(s, u, p, free, mass_floor):
     ia, ib, ic, thrust = ld[15], ld[16], ld[17], ld[19]
     q1, q2, q3, q4, pr, qr, rr = s[6], s[7], s[8], s[9], s[10], s[11], s[12]
     d_t, d_n, d_m = s[14], s[15], s[16]
-    d = np.empty(17)
     d[0], d[1], d[2] = free * s[3], free * s[4], free * s[5]  # eq. (6)
     d[3], d[4], d[5] = free * ax, free * ay, free * az  # eq. (4)
     # Quaternion kinematics, eq. (16), with norm control k (1 - |q|^2) q.
@@ -261,13 +260,27 @@ def derivatives_of(s, u, p, free, mass_floor):
 
 
 @kernel
+def derivatives_of(s, u, p, free, mass_floor):
+    """:func:`derivatives_into` a new array."""
+    return derivatives_into(np.empty(N_STATE), s, u, p, free, mass_floor)
+
+
+@kernel
+def rk4_into(out, work, s, u, p, free, mass_floor, h):
+    """One classical RK4 step of :func:`derivatives_into` with step ``h`` (:mod:`ltv_plant.integrator`)
+    written into ``out`` (returned); ``work`` is a (5, N_STATE) scratch array."""
+    k1, k2, k3, k4, mid = work[0], work[1], work[2], work[3], work[4]
+    derivatives_into(k1, s, u, p, free, mass_floor)
+    derivatives_into(k2, stage(mid, s, k1, 0.5 * h), u, p, free, mass_floor)
+    derivatives_into(k3, stage(mid, s, k2, 0.5 * h), u, p, free, mass_floor)
+    derivatives_into(k4, stage(mid, s, k3, h), u, p, free, mass_floor)
+    return combine(out, s, k1, k2, k3, k4, h)
+
+
+@kernel
 def rk4(s, u, p, free, mass_floor, h):
-    """One classical RK4 step of :func:`derivatives_of` with step ``h`` (:mod:`ltv_plant.integrator`)."""
-    k1 = derivatives_of(s, u, p, free, mass_floor)
-    k2 = derivatives_of(stage(s, k1, 0.5 * h), u, p, free, mass_floor)
-    k3 = derivatives_of(stage(s, k2, 0.5 * h), u, p, free, mass_floor)
-    k4 = derivatives_of(stage(s, k3, h), u, p, free, mass_floor)
-    return combine(s, k1, k2, k3, k4, h)
+    """:func:`rk4_into` a new array."""
+    return rk4_into(np.empty(N_STATE), np.empty((5, N_STATE)), s, u, p, free, mass_floor, h)
 
 
 @kernel
@@ -309,11 +322,14 @@ def period_step(x, on_pad, armed, fuel_out, t, u, p, period, substeps, arm_altit
     h = period / substeps
     tk = t
     m_dry = p[P_M_DRY]
+    work = np.empty((5, N_STATE))
+    x = x.copy()
+    x_new = np.empty(N_STATE)
     for _ in range(substeps):
         if on_pad:
             on_pad = not (loads_of(x, u, p)[13] > 0.0)  # lifts off when the net vertical force would lift it
         free = 0.0 if on_pad else 1.0
-        x_new = rk4(x, u, p, free, -math.inf, h)
+        rk4_into(x_new, work, x, u, p, free, -math.inf, h)
         if x[MASS] > m_dry and m_dry >= x_new[MASS]:
             # Burnout inside this step: the thrust switches off at mass = dry, a discontinuity
             # that RK4 stages cannot straddle (they would burn up to ~mdot*h more propellant
@@ -323,9 +339,9 @@ def period_step(x, on_pad, armed, fuel_out, t, u, p, period, substeps, arm_altit
             # one that lands on the dry mass), set the mass to dry, coast the rest of the step.
             mdot = -derivatives_of(x, u, p, free, -math.inf)[MASS]
             frac = min(1.0, (x[MASS] - m_dry) / (mdot * h)) if mdot > 0.0 else 1.0
-            x_b = rk4(x, u, p, free, p[P_M_ON], frac * h)
+            x_b = rk4_into(np.empty(N_STATE), work, x, u, p, free, p[P_M_ON], frac * h)
             x_b[MASS] = m_dry
-            x_new = rk4(x_b, u, p, free, -math.inf, (1.0 - frac) * h)
+            rk4_into(x_new, work, x_b, u, p, free, -math.inf, (1.0 - frac) * h)
             if math.isnan(fuel_out):
                 fuel_out = tk + frac * h
         if math.isnan(fuel_out) and x_new[MASS] <= m_dry:
@@ -338,7 +354,7 @@ def period_step(x, on_pad, armed, fuel_out, t, u, p, period, substeps, arm_altit
                 x_new[i] = 0.0
             on_pad = True
         armed = armed or x_new[Y] > arm_altitude
-        x = x_new
+        x, x_new = x_new, x
         tk = tk + h
     return x, on_pad, armed, False, fuel_out, t + period
 

@@ -11,22 +11,27 @@ from .jit import kernel
 
 
 @kernel
-def stage(s, k, c):
-    """The stage point s + c k."""
-    return s + c * k
+def stage(out, s, k, c):
+    """The stage point s + c k, written into ``out`` (returned)."""
+    for i in range(s.shape[0]):
+        out[i] = s[i] + c * k[i]
+    return out
 
 
 @kernel
-def combine(s, k1, k2, k3, k4, h):
-    """The RK4 step s + h/6 (k1 + 2 k2 + 2 k3 + k4)."""
-    return s + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+def combine(out, s, k1, k2, k3, k4, h):
+    """The RK4 step s + h/6 (k1 + 2 k2 + 2 k3 + k4), written into ``out`` (returned)."""
+    h6 = h / 6.0
+    for i in range(s.shape[0]):
+        out[i] = s[i] + h6 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+    return out
 
 
 def rk4_step(f, s, h):
     """One RK4 step of ds/dt = f(s) with step h for any Python ``f`` (``s`` an array or a tuple)."""
     s = np.asarray(s, dtype=float)
     k1 = np.asarray(f(s), dtype=float)
-    k2 = np.asarray(f(stage(s, k1, 0.5 * h)), dtype=float)
-    k3 = np.asarray(f(stage(s, k2, 0.5 * h)), dtype=float)
-    k4 = np.asarray(f(stage(s, k3, h)), dtype=float)
-    return combine(s, k1, k2, k3, k4, h)
+    k2 = np.asarray(f(stage(np.empty_like(s), s, k1, 0.5 * h)), dtype=float)
+    k3 = np.asarray(f(stage(np.empty_like(s), s, k2, 0.5 * h)), dtype=float)
+    k4 = np.asarray(f(stage(np.empty_like(s), s, k3, h)), dtype=float)
+    return combine(np.empty_like(s), s, k1, k2, k3, k4, h)
