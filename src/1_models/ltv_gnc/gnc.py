@@ -49,6 +49,10 @@ class Gnc:
     name: str = "gnc"
     navigation_mode: str = "estimator"  # 'estimator', 'truth' or 'paper' (see step)
 
+    def prepare(self) -> None:
+        """Load the compiled kernels the GNC calls (the trim) now, not at its first step."""
+        self.guidance.prepare()
+
     def initial_state(self) -> GncState:
         return GncState(self.navigator.initial_state(), self.guidance.initial_state())
 

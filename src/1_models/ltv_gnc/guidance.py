@@ -235,6 +235,10 @@ class Guidance:
     signal_limit_vertical: float = 0.0
     signal_limit_horizontal: float = 0.0
 
+    def prepare(self) -> None:
+        """Load the compiled trim kernels (:mod:`ltv_plant.jit`) by one solve; nothing changes."""
+        solve_trim(self.model, 0.0, 0.0, 0.0, self.model.vehicle.mass_initial_kg)
+
     def initial_state(self, vyd0: float = 0.1) -> GuidanceState:
         m = self.model.vehicle.mass_initial_kg
         return GuidanceState(ASCENT, 0.0, vyd0, False, None, m, 0.0, 0.0, 0.0, 0.0, vyd0)

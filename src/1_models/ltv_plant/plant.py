@@ -118,6 +118,12 @@ class Plant:
         return PlantState(full(0.0), xb, full(on_pad, bool), full(armed, bool), full(False, bool),
                           full(math.nan), Touchdown(full(math.nan), xb))
 
+    def prepare(self) -> None:
+        """Load the compiled kernels a flight calls (:mod:`ltv_plant.jit`: about 1 s the first time in
+        a process) by stepping the initial state once; the result is dropped, nothing changes."""
+        s = self.initial_state()
+        self.step(0.0, s, Controls(s.x[IDX["throttle"]], 0.0, 0.0, 0.0))
+
     def output(self, state: PlantState, u: Controls) -> PlantOutput:
         """The output at ``state`` with the controls ``u`` (:func:`ltv_plant.dynamics.output_of`)."""
         p = model_params(self.model)

@@ -69,6 +69,7 @@ class PlantNode(LtvNode):
         self.extra_subscribers: list[dict] = []
         self._next_monitor = 0.0
         self.plant = self.system.plant
+        self.plant.prepare()  # the compiled kernels loaded before the flight, not at its first tick
         gmax = self.plant.model.actuators.gimbal_max_rad
         self.ranges = {"command": {"gimbal_n_cmd": (-gmax, gmax), "gimbal_m_cmd": (-gmax, gmax)}}
         truth_fed = self.system.truth_fed

@@ -56,6 +56,8 @@ def fly(system: System, rngs: dict, progress: Callable | None = None, record_eve
     base = plant.period_s
     schedule = Schedule.of(system)
     rng_sens, rng_wind, rng_faults = rngs["sensors"], rngs["wind"], rngs.get("faults")
+    plant.prepare()  # the compiled kernels loaded before the timed loop (ltv_plant.jit)
+    system.gnc.prepare()
 
     ps = plant.initial_state()
     held = Held(wind_state=system.wind.initial_state(), gnc_state=system.gnc.initial_state(),
