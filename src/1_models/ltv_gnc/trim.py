@@ -16,7 +16,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ltv_plant.dynamics import (IDX, N_STATE, P_GRAVITY, P_T0, U_GIMBAL_N, U_THROTTLE, PlantModel, loads_of, model_params,
+from ltv_plant.dynamics import (IDX, N_STATE, P_GRAVITY, P_T0, U_GIMBAL_N, U_THROTTLE, PlantModel, loads_of, member_params,
+                                model_params,
                                 unfaulted_inputs)
 from ltv_plant.jit import kernel
 
@@ -124,7 +125,7 @@ def solve_trim_of(p, vx, vy, altitude, mass, has_guess, guess_q3, guess_throttle
 def _solve_trim_members(ps, vx, vy, altitude, mass, has_guess, guess_q3, guess_throttle, guess_gimbal_n, tol,
                         max_iter, out):
     for j in range(vx.shape[0]):
-        r = solve_trim_of(ps[:, j].copy(), vx[j], vy[j], altitude[j], mass[j], has_guess, guess_q3[j],
+        r = solve_trim_of(ps[j], vx[j], vy[j], altitude[j], mass[j], has_guess, guess_q3[j],
                           guess_throttle[j], guess_gimbal_n[j], tol, max_iter)
         out[0, j], out[1, j], out[2, j], out[3, j], out[4, j] = r[0], r[1], r[2], r[3], r[4]
         out[5, j], out[6, j] = 1.0 if r[5] else 0.0, r[6]
@@ -140,14 +141,17 @@ def solve_trim(model: PlantModel, vx, vy, altitude, mass, guess: Trim | None = N
     """
     p = model_params(model)
     values = (vx, vy, altitude, mass) + (() if guess is None else (guess.q3, guess.throttle, guess.gimbal_n_rad))
-    n = max((np.size(v) for v in values if isinstance(v, np.ndarray) and v.ndim > 0), default=None)
+    n = None
+    for v in values:
+        if type(v) is not float and isinstance(v, np.ndarray) and v.ndim > 0:
+            n = v.size
     if n is None and p.ndim == 1:
         g = (0.0, 0.0, 0.0) if guess is None else (float(guess.q3), float(guess.throttle), float(guess.gimbal_n_rad))
         q3, q4, th, gn, pitch, done, its = solve_trim_of(p, float(vx), float(vy), float(altitude), float(mass),
                                                          guess is not None, *g, float(tol), int(max_iter))
         return Trim(q3, q4, th, gn, pitch, done, its)
     n = n if n is not None else p.shape[1]
-    ps = p if p.ndim == 2 else np.repeat(p[:, None], n, axis=1)
+    ps = member_params(model, n)
     arr = [np.ascontiguousarray(np.broadcast_to(np.asarray(v, dtype=float), (n,))) for v in values[:4]]
     if guess is None:
         g = [np.zeros(n)] * 3

@@ -122,6 +122,18 @@ def model_params(model: PlantModel) -> np.ndarray:
     return p
 
 
+def member_params(model: PlantModel, n: int) -> np.ndarray:
+    """The parameters of ``n`` members, one row each: (n, N_PARAM), C-contiguous (each member's row
+    is the vector of a single run).  Cached on the (frozen) model."""
+    cached = model.__dict__.get("_member_params")
+    if cached is not None and cached.shape[0] == n:
+        return cached
+    p = model_params(model)
+    rows = np.ascontiguousarray(p.T) if p.ndim == 2 else np.ascontiguousarray(np.broadcast_to(p, (n, N_PARAM)))
+    object.__setattr__(model, "_member_params", rows)
+    return rows
+
+
 def input_vector(u: Controls, p: np.ndarray, faults=None) -> np.ndarray:
     """The input vector (``INPUT_FIELDS``) of the controls ``u`` and the engine/TVC faults
     ``faults`` (a :class:`ltv_plant.faults.PlantFaultInputs` or None) for parameters ``p`` (1-D)."""
@@ -372,22 +384,22 @@ def output_of(x, stopped, u, p):
 @kernel
 def period_step_members(xs, on_pad, armed, landed, fuel_out, t_state, t, us, ps, period, substeps, arm_altitude,
                         outputs):
-    """:func:`period_step` and :func:`output_of` for each member (column) of a batch, in place.
+    """:func:`period_step` and :func:`output_of` for each member (row) of a batch, in place.
 
-    ``xs`` (17, N) states, ``us`` (N_INPUT, N) inputs, ``ps`` (N_PARAM, N) parameters; a member
-    already landed keeps its state (its time advances by a period).  ``outputs`` (7, N) receives
-    :func:`output_of` at the new states."""
-    for j in range(xs.shape[1]):
-        u, p = us[:, j].copy(), ps[:, j].copy()
+    ``xs`` (N, 17) states, ``us`` (N, N_INPUT) inputs, ``ps`` (N, N_PARAM) parameters, one
+    C-contiguous row per member; a member already landed keeps its state (its time advances by a
+    period).  ``outputs`` (N, 7) receives :func:`output_of` at the new states."""
+    for j in range(xs.shape[0]):
+        u, p = us[j], ps[j]
         if landed[j]:
             t_state[j] = t_state[j] + period
         else:
             x, on_pad[j], armed[j], landed[j], fuel_out[j], t_state[j] = period_step(
-                xs[:, j].copy(), on_pad[j], armed[j], fuel_out[j], t, u, p, period, substeps, arm_altitude)
-            xs[:, j] = x
-        o = output_of(xs[:, j].copy(), landed[j] or on_pad[j], u, p)
+                xs[j], on_pad[j], armed[j], fuel_out[j], t, u, p, period, substeps, arm_altitude)
+            xs[j] = x
+        o = output_of(xs[j], landed[j] or on_pad[j], u, p)
         for i in range(7):
-            outputs[i, j] = o[i]
+            outputs[j, i] = o[i]
 
 
 @kernel
