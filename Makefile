@@ -46,6 +46,7 @@ PYTEST_DIST := -n $(PYTEST_JOBS) --dist loadfile
 endif
 
 test: $(STAMP)
+	$(VENV)/bin/python tools/warm_kernels.py
 	$(ROS_LOCAL_ENV) PYTHONHASHSEED=0 MPLBACKEND=Agg \
 	$(VENV)/bin/python -m pytest -q $(PYTEST_DIST) $(PYTEST_MARK) $(PYTEST_ARGS)
 

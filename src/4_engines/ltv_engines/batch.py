@@ -202,12 +202,13 @@ def _member_state(ps: PlantState, i: int) -> PlantState:
                       float(ps.fuel_out_time_s[i]), td)
 
 
-SCALAR_BELOW = 8
+SCALAR_BELOW = 16
 """Batches of fewer members fly one by one through the scalar loop.  A tick of the vectorised loop
-costs about 6-7 ms of numpy call overhead whatever the batch size (plus about 14 us per member),
-a tick of the scalar loop about 0.3-0.7 ms per member: below roughly ten members the scalar loop is
-the faster one.  Both give the same bits (tests/test_batch.py compares them member by member, with
-this threshold set to 0)."""
+costs about 1.4 ms of numpy call overhead whatever the batch size plus about 7 us per member (the
+compiled plant and trim about 6 of them), a tick of the scalar loop about 0.1 ms per member
+(tools/bench_mc.py, a loaded afternoon): below roughly 16-20 members the scalar loop is the faster
+one.  Both give the same bits (tests/test_batch.py compares them member by member, with this
+threshold set to 0)."""
 
 
 def fly_batch(systems: Sequence[System], rngs: Sequence[dict], trajectory_every: int = 10,
