@@ -18,20 +18,18 @@ the cut-off instant, so no more propellant than was loaded is burnt and
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
 
-from .dynamics import (IDX, N_INPUT, N_STATE, P_GIMBAL_RATE, P_TAU_T, STATE_FIELDS, U_BIAS_M, U_BIAS_N, U_HOLD_M,
+from .dynamics import (IDX, N_INPUT, P_GIMBAL_RATE, P_TAU_T, STATE_FIELDS, U_BIAS_M, U_BIAS_N, U_HOLD_M,
                        U_HOLD_N, U_RATE_M, U_RATE_N, U_TAU_THROTTLE, U_THROTTLE_HOLD, U_THRUST_SCALE, Controls,
                        PlantModel, input_vector, member_params, model_params, output_of, period_step,
                        period_step_members)
 from .faults import (FaultSchedule, PlantFaultInputs, apply_link, apply_rcs, link_initial_state,
                      plant_fault_inputs)
 from .quaternion import from_pitch
-
-Y, VX, VY, VZ, MASS = IDX["y"], IDX["vx"], IDX["vy"], IDX["vz"], IDX["mass"]
 
 
 class Touchdown(NamedTuple):
