@@ -111,3 +111,33 @@ def test_a_flight_with_every_kernel_interpreted_has_the_same_bits():
         assert proc.returncode == 0, proc.stderr
         out[jit] = json.loads(proc.stdout.strip().splitlines()[-1])
     assert out["1"] == out["0"]
+
+
+CTRL_C = """
+import os, signal, sys, threading
+from ltv_assembly.scenario import load
+from ltv_assembly.build import build
+from ltv_engines.inprocess import fly
+cfg = load(sys.argv[1])  # case 2: a flight of over a second here, every timer fires inside it
+aborted = 0
+for i in range(12):
+    system, rngs = build(cfg)
+    system.plant.prepare(); system.gnc.prepare()
+    timer = threading.Timer(0.02 + 0.017 * i, os.kill, (os.getpid(), signal.SIGINT))
+    timer.start()
+    r = fly(system, rngs)
+    timer.join()
+    aborted += r.aborted
+    assert r.aborted and len(r.history) > 0, (i, r.aborted)
+print("aborted", aborted)
+"""
+
+
+def test_ctrl_c_inside_the_kernels_ends_the_flight_cleanly():
+    """SIGINT at arbitrary moments of in-process flights (most land inside compiled kernels): each
+    flight returns aborted with its history, never a SystemError (numba turns a KeyboardInterrupt
+    raised inside its call into one); the engine takes Ctrl-C at the next tick."""
+    proc = subprocess.run([sys.executable, "-c", CTRL_C, str(ROOT / "scenarios" / "case2.yaml")],
+                          capture_output=True, text=True, timeout=300, cwd=ROOT)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert proc.stdout.strip().splitlines()[-1] == "aborted 12"

@@ -22,6 +22,7 @@ from typing import NamedTuple
 import numpy as np
 
 from .constants import G0
+from .faults import PlantFaultInputs
 from .integrator import combine, stage
 from .jit import kernel
 from .quaternion import rotation_local_to_body
@@ -417,7 +418,7 @@ def unfaulted_inputs(p, throttle_cmd, gimbal_n_cmd, gimbal_m_cmd, roll_deflectio
 
 def _vectors(s, u: Controls, model: PlantModel):
     p = model_params(model)
-    faults = u.faults if type(u.faults).__name__ == "PlantFaultInputs" else None
+    faults = u.faults if isinstance(u.faults, PlantFaultInputs) else None
     return np.asarray(s, dtype=float), input_vector(u, p, faults), p
 
 

@@ -43,7 +43,7 @@ from ltv_plant.plant import PlantState, Touchdown
 from ltv_assembly.build import System, build
 
 from .inprocess import FlightResult
-from .tick import Held, Schedule, initial_controls, step_blocks
+from .tick import Held, Schedule, initial_controls, interrupt_at_tick_boundaries, step_blocks
 
 TRAJECTORY_FIELDS = ("t", "x", "y", "z")
 
@@ -248,7 +248,8 @@ def fly_batch(systems: Sequence[System], rngs: Sequence[dict], trajectory_every:
                 rng_sens.take(keep) if rng_sens is not None else None,
                 rng_wind.take(keep) if rng_wind is not None else None)
 
-    with np.errstate(all="ignore"):  # members that crash may produce inf/nan; they never touch the others
+    with np.errstate(all="ignore"), interrupt_at_tick_boundaries() as check_interrupt:
+        # (members that crash may produce inf/nan; they never touch the others; Ctrl-C between ticks)
         ps = system.plant.initial_state(members=n_total)
         held = Held(wind_state=system.wind.initial_batch_state(n_total),
                     gnc_state=system.gnc.initial_batch_state(n_total), rcs_state=system.rcs.initial_state(n_total))
@@ -259,6 +260,7 @@ def fly_batch(systems: Sequence[System], rngs: Sequence[dict], trajectory_every:
         traj_rows: list[tuple] = []
         k = 0
         while True:
+            check_interrupt()
             t = k * base
             controls = step_blocks(system, schedule, held, k, t, out, controls, rng_wind, rng_sens, np.sqrt)
             cmd = held.command

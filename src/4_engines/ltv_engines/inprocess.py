@@ -17,7 +17,8 @@ from ltv_plant.dynamics import STATE_FIELDS
 
 from ltv_assembly.build import System
 
-from .tick import Held, Schedule, initial_controls, step_blocks, truth_estimate  # noqa: F401 (re-exported)
+from .tick import (Held, Schedule, initial_controls, interrupt_at_tick_boundaries, step_blocks,  # noqa: F401
+                   truth_estimate)  # (re-exported)
 
 HISTORY_FIELDS = (
     "t",
@@ -72,29 +73,31 @@ def fly(system: System, rngs: dict, progress: Callable | None = None, record_eve
     wall0 = time.perf_counter()
     aborted = False
     try:
-        while True:
-            t = k * base
-            x = out.x
-            controls = step_blocks(system, schedule, held, k, t, out, controls, rng_wind, rng_sens, math.sqrt,
-                                   rng_faults)
-            cmd, readings, est, rcs_out = held.command, held.readings, held.estimate, held.rcs_out
-            w = held.wind_out.velocity_local_mps
-            acc = out.accel_local
-            a = math.sqrt(acc[0] * acc[0] + acc[1] * acc[1] + acc[2] * acc[2])
-            if a > max_acc:
-                max_acc = a
-            if k % record_every == 0 or out.landed:
-                rows.append((t, *x, *w, *(readings.position_m or NO_POSITION), *readings.quaternion, *est.velocity,
-                             cmd.throttle_cmd, cmd.gimbal_n_cmd, cmd.gimbal_m_cmd, cmd.roll_cmd,
-                             *rcs_out.thrusters, rcs_out.roll_deflection,
-                             cmd.phase, cmd.vxd, cmd.vyd, cmd.pitch_ref_rad, cmd.throttle_trim, cmd.gimbal_n_trim,
-                             *acc, out.thrust_n))
-            if progress is not None and k % 250 == 0:
-                progress(t, x, cmd.phase, time.perf_counter() - wall0)
-            if out.landed or t >= system.timeout_s:
-                break
-            ps, out = plant.step(t, ps, controls)
-            k += 1
+        with interrupt_at_tick_boundaries() as check_interrupt:
+            while True:
+                check_interrupt()
+                t = k * base
+                x = out.x
+                controls = step_blocks(system, schedule, held, k, t, out, controls, rng_wind, rng_sens, math.sqrt,
+                                       rng_faults)
+                cmd, readings, est, rcs_out = held.command, held.readings, held.estimate, held.rcs_out
+                w = held.wind_out.velocity_local_mps
+                acc = out.accel_local
+                a = math.sqrt(acc[0] * acc[0] + acc[1] * acc[1] + acc[2] * acc[2])
+                if a > max_acc:
+                    max_acc = a
+                if k % record_every == 0 or out.landed:
+                    rows.append((t, *x, *w, *(readings.position_m or NO_POSITION), *readings.quaternion, *est.velocity,
+                                 cmd.throttle_cmd, cmd.gimbal_n_cmd, cmd.gimbal_m_cmd, cmd.roll_cmd,
+                                 *rcs_out.thrusters, rcs_out.roll_deflection,
+                                 cmd.phase, cmd.vxd, cmd.vyd, cmd.pitch_ref_rad, cmd.throttle_trim, cmd.gimbal_n_trim,
+                                 *acc, out.thrust_n))
+                if progress is not None and k % 250 == 0:
+                    progress(t, x, cmd.phase, time.perf_counter() - wall0)
+                if out.landed or t >= system.timeout_s:
+                    break
+                ps, out = plant.step(t, ps, controls)
+                k += 1
     except KeyboardInterrupt:
         aborted = True
     wall = time.perf_counter() - wall0

@@ -23,6 +23,9 @@ the ROS graph runs the same blocks in its nodes, in the same order, paced by the
 """
 from __future__ import annotations
 
+import signal
+import threading
+from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Any, Callable
 
@@ -31,6 +34,32 @@ from ltv_plant.block import ticks_per_period
 from ltv_plant.dynamics import IDX, Controls
 from ltv_plant.environment import WindInputs
 from ltv_plant.sensors import SensorTruth
+
+
+@contextmanager
+def interrupt_at_tick_boundaries():
+    """Take Ctrl-C (SIGINT) at the next tick instead of wherever the loop is.
+
+    Yields ``check()``, which raises :class:`KeyboardInterrupt` once a SIGINT has arrived; the loop
+    calls it between ticks.  A KeyboardInterrupt raised inside a compiled kernel (ltv_plant.jit)
+    would surface as a SystemError (numba runs a little Python code when it returns arrays), and a
+    tick cut in the middle would be of no use anyway.  Only in the main thread and only over
+    Python's default handler (a caller's own handler is left alone)."""
+    hit: list[int] = []
+
+    def check() -> None:
+        if hit:
+            raise KeyboardInterrupt
+
+    if threading.current_thread() is not threading.main_thread() or \
+            signal.getsignal(signal.SIGINT) is not signal.default_int_handler:
+        yield check
+        return
+    previous = signal.signal(signal.SIGINT, lambda signum, frame: hit.append(signum))
+    try:
+        yield check
+    finally:
+        signal.signal(signal.SIGINT, previous)
 
 
 def truth_estimate(x) -> NavEstimate:
