@@ -18,6 +18,7 @@ from __future__ import annotations
 import math
 
 from .jit import kernel
+from .ops import clip_kernel
 
 RE_MIN = 1.0
 RE_MAX = 1.0e6
@@ -26,7 +27,7 @@ RE_MAX = 1.0e6
 @kernel
 def sphere_cd(reynolds):
     """Drag coefficient of a sphere at Reynolds number ``reynolds`` (a float, clamped; compiled)."""
-    re = RE_MIN if reynolds < RE_MIN else (RE_MAX if reynolds > RE_MAX else reynolds)
+    re = clip_kernel(reynolds, RE_MIN, RE_MAX)
     r5 = re / 5.0
     rc = re / 263000.0
     rm = re / 1.0e6

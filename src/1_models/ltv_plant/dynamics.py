@@ -25,6 +25,7 @@ from .constants import G0
 from .faults import PlantFaultInputs
 from .integrator import combine, stage
 from .jit import kernel
+from .ops import clip_kernel as clip
 from .quaternion import rotation_local_to_body
 from .vehicle import ActuatorParams, VehicleParams
 from .aero import sphere_cd
@@ -139,8 +140,8 @@ def input_vector(u: Controls, p: np.ndarray, faults=None) -> np.ndarray:
     """The input vector (``INPUT_FIELDS``) of the controls ``u`` and the engine/TVC faults
     ``faults`` (a :class:`ltv_plant.faults.PlantFaultInputs` or None) for parameters ``p`` (1-D)."""
     if faults is None:
-        return np.array((u.throttle_cmd, u.gimbal_n_cmd, u.gimbal_m_cmd, u.roll_deflection, u.wind_x, u.wind_y,
-                         u.wind_z, 1.0, p[P_TAU_T], 0.0, 0.0, 0.0, p[P_GIMBAL_RATE], p[P_GIMBAL_RATE], 0.0, 0.0))
+        return unfaulted_inputs(p, float(u.throttle_cmd), float(u.gimbal_n_cmd), float(u.gimbal_m_cmd),
+                                float(u.roll_deflection), float(u.wind_x), float(u.wind_y), float(u.wind_z))
     rn, rm = (p[P_GIMBAL_RATE] if r is None else r for r in faults.gimbal_rate_radps)
     return np.array((u.throttle_cmd, u.gimbal_n_cmd, u.gimbal_m_cmd, u.roll_deflection, u.wind_x, u.wind_y, u.wind_z,
                      faults.thrust_scale, p[P_TAU_T] if faults.tau_throttle_s is None else faults.tau_throttle_s,
@@ -151,11 +152,6 @@ def input_vector(u: Controls, p: np.ndarray, faults=None) -> np.ndarray:
 def roll_deflection_from_thrusters(d1, d2, d3, d4):
     """Equivalent roll command of eq. (33): delta_l = (d2 + d4 - d1 - d3)/2."""
     return 0.5 * (d2 + d4 - d1 - d3)
-
-
-@kernel
-def clip(x, lo, hi):
-    return lo if x < lo else (hi if x > hi else x)
 
 
 @kernel
@@ -383,15 +379,18 @@ def output_of(x, stopped, u, p):
 
 
 @kernel
-def period_step_members(xs, on_pad, armed, landed, fuel_out, t_state, t, us, ps, period, substeps, arm_altitude,
+def period_step_members(xs, on_pad, armed, landed, fuel_out, t_state, t, cs, ps, period, substeps, arm_altitude,
                         outputs):
     """:func:`period_step` and :func:`output_of` for each member (row) of a batch, in place.
 
-    ``xs`` (N, 17) states, ``us`` (N, N_INPUT) inputs, ``ps`` (N, N_PARAM) parameters, one
-    C-contiguous row per member; a member already landed keeps its state (its time advances by a
-    period).  ``outputs`` (N, 7) receives :func:`output_of` at the new states."""
+    ``xs`` (N, 17) states, ``cs`` (N, 7) controls (the first seven ``INPUT_FIELDS``; no faults: the
+    batch engine flies faulted members one by one), ``ps`` (N, N_PARAM) parameters, one C-contiguous
+    row per member; a member already landed keeps its state (its time advances by a period).
+    ``outputs`` (N, 7) receives :func:`output_of` at the new states."""
     for j in range(xs.shape[0]):
-        u, p = us[j], ps[j]
+        p = ps[j]
+        c = cs[j]
+        u = unfaulted_inputs(p, c[0], c[1], c[2], c[3], c[4], c[5], c[6])
         if landed[j]:
             t_state[j] = t_state[j] + period
         else:
@@ -399,6 +398,16 @@ def period_step_members(xs, on_pad, armed, landed, fuel_out, t_state, t, us, ps,
                 xs[j], on_pad[j], armed[j], fuel_out[j], t, u, p, period, substeps, arm_altitude)
             xs[j] = x
         o = output_of(xs[j], landed[j] or on_pad[j], u, p)
+        for i in range(7):
+            outputs[j, i] = o[i]
+
+
+@kernel
+def output_members(xs, stopped, cs, ps, outputs):
+    """:func:`output_of` for each member (row) of a batch (arguments as :func:`period_step_members`)."""
+    for j in range(xs.shape[0]):
+        c = cs[j]
+        o = output_of(xs[j], stopped[j], unfaulted_inputs(ps[j], c[0], c[1], c[2], c[3], c[4], c[5], c[6]), ps[j])
         for i in range(7):
             outputs[j, i] = o[i]
 

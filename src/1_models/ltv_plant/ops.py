@@ -40,6 +40,8 @@ from types import SimpleNamespace
 
 import numpy as np
 
+from .jit import kernel
+
 _np_exp, _np_log, _np_sin, _np_cos, _np_atan2 = np.exp, np.log, np.sin, np.cos, np.arctan2
 
 
@@ -69,6 +71,10 @@ def _cos(x):
 
 def _atan2(y, x):
     return float(_np_atan2(y, x))
+
+
+clip_kernel = kernel(_clip_scalar)
+"""The scalar clip, compiled, for the kernels of :mod:`ltv_plant.jit` (aerodynamics, dynamics)."""
 
 
 def _clip_array(x, lo, hi):

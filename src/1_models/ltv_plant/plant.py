@@ -23,10 +23,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .dynamics import (IDX, N_INPUT, P_GIMBAL_RATE, P_TAU_T, STATE_FIELDS, U_BIAS_M, U_BIAS_N, U_HOLD_M,
-                       U_HOLD_N, U_RATE_M, U_RATE_N, U_TAU_THROTTLE, U_THROTTLE_HOLD, U_THRUST_SCALE, Controls,
-                       PlantModel, input_vector, member_params, model_params, output_of, period_step,
-                       period_step_members)
+from .dynamics import (IDX, STATE_FIELDS, Controls, PlantModel, input_vector, member_params, model_params, output_of,
+                       output_members, period_step, period_step_members)
 from .faults import (FaultSchedule, PlantFaultInputs, apply_link, apply_rcs, link_initial_state,
                      plant_fault_inputs)
 from .quaternion import from_pitch
@@ -131,11 +129,11 @@ class Plant:
             o = output_of(np.array(state.x, dtype=float), bool(state.landed or state.on_pad), uv, p)
             return PlantOutput(state.t, state.x, o[0:3], o[3:6], o[6], state.landed, state.touchdown)
         xs = np.stack(state.x, axis=1).astype(float, copy=False)
-        us, ps = _member_vectors(u, self.model, xs.shape[0])
-        stopped = np.logical_or(state.landed, state.on_pad)
-        o = np.empty((7, xs.shape[0]))
-        for j in range(xs.shape[0]):
-            o[:, j] = output_of(xs[j], bool(stopped[j]), us[j], ps[j])
+        n = xs.shape[0]
+        o = np.empty((n, 7))
+        output_members(xs, np.logical_or(state.landed, state.on_pad), _member_controls(u, n),
+                       member_params(self.model, n), o)
+        o = np.ascontiguousarray(o.T)
         return PlantOutput(state.t, state.x, tuple(o[0:3]), tuple(o[3:6]), o[6], state.landed, state.touchdown)
 
     def step(self, t: float, state: PlantState, u: Controls, rng=None) -> tuple[PlantState, PlantOutput]:
@@ -160,13 +158,12 @@ class Plant:
             return new, PlantOutput(t_end, xt, o[0:3], o[3:6], o[6], landed, td)
         xs = np.stack(state.x, axis=1).astype(float, copy=False)  # (N, 17): one row per member
         n = xs.shape[0]
-        us, ps = _member_vectors(u, self.model, n)
         on_pad, armed = np.array(state.on_pad, dtype=bool), np.array(state.armed, dtype=bool)
         landed, was_landed = np.array(state.landed, dtype=bool), np.asarray(state.landed, dtype=bool)
         fuel_out, t_state = np.array(state.fuel_out_time_s, dtype=float), np.array(state.t, dtype=float)
         o = np.empty((n, 7))
-        period_step_members(xs, on_pad, armed, landed, fuel_out, t_state, float(t), us, ps, self.period_s,
-                            self.substeps, self.touchdown_arm_altitude_m, o)
+        period_step_members(xs, on_pad, armed, landed, fuel_out, t_state, float(t), _member_controls(u, n),
+                            member_params(self.model, n), self.period_s, self.substeps, self.touchdown_arm_altitude_m, o)
         t_td = np.where(landed & ~was_landed, t_state, state.touchdown.time_s)
         x = tuple(np.ascontiguousarray(xs.T))
         o = np.ascontiguousarray(o.T)
@@ -215,18 +212,13 @@ def _plant_faults(u: Controls):
     return u.faults if isinstance(u.faults, PlantFaultInputs) else None
 
 
-def _member_vectors(u: Controls, model: PlantModel, n: int) -> tuple[np.ndarray, np.ndarray]:
-    """(n, N_INPUT) inputs (no faults: the batch engine flies faulted members one by one) and
-    (n, N_PARAM) parameters of a batch, one row per member."""
-    ps = member_params(model, n)
-    us = np.empty((N_INPUT, n))
+def _member_controls(u: Controls, n: int) -> np.ndarray:
+    """The controls of a batch, one row per member: (n, 7), the first seven ``INPUT_FIELDS``."""
+    cs = np.empty((n, 7))
     for i, v in enumerate((u.throttle_cmd, u.gimbal_n_cmd, u.gimbal_m_cmd, u.roll_deflection,
                            u.wind_x, u.wind_y, u.wind_z)):
-        us[i] = v
-    us[U_THRUST_SCALE], us[U_TAU_THROTTLE], us[U_THROTTLE_HOLD], us[U_HOLD_N], us[U_HOLD_M] = (
-        1.0, ps[:, P_TAU_T], 0.0, 0.0, 0.0)
-    us[U_RATE_N], us[U_RATE_M], us[U_BIAS_N], us[U_BIAS_M] = ps[:, P_GIMBAL_RATE], ps[:, P_GIMBAL_RATE], 0.0, 0.0
-    return np.ascontiguousarray(us.T), ps
+        cs[:, i] = v
+    return cs
 
 
 def state_dict(x) -> dict:
