@@ -178,6 +178,63 @@ def test_readiness_and_end_are_recorded_and_counted(flights):
     assert [cdr_string(r) for r in rec[contract.TOPIC["end"].name]] == ["touchdown"]
 
 
+# The example Python GNC, altered: "late" announces only LATE_S after its own side of discovery is
+# done (as a GNC does whose discovery is slow under load); "silent" has no writer on the ready topic.
+VARIANT = """
+import importlib.util, sys, time
+spec = importlib.util.spec_from_file_location("simple_gnc", {example!r})
+m = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(m)
+if sys.argv[1] == "late":
+    matched, first = m.SimpleGnc.matched, []
+    def late(self):
+        if matched(self) and not first:
+            first.append(time.monotonic())
+        return bool(first) and time.monotonic() - first[0] >= {late_s!r}
+    m.SimpleGnc.matched = late
+else:
+    class NoReadyWriter:
+        def get_subscription_count(self):
+            return 99
+        def publish(self, msg):
+            pass
+    class Silent(m.SimpleGnc):
+        def create_publisher(self, cls, topic, qos, **kw):
+            if topic == m.TOPIC_READY:
+                return NoReadyWriter()
+            return super().create_publisher(cls, topic, qos, **kw)
+    m.SimpleGnc = Silent
+m.main()
+"""
+
+
+@pytest.mark.ros
+@pytest.mark.parametrize("variant", ["late", "silent"])
+def test_a_gnc_with_a_ready_writer_is_waited_for_and_one_without_is_taken_after_the_grace(variant, tmp_path):
+    """docs/interface.md: a GNC that has a writer on the ready topic is waited for until it announces,
+    however long its own discovery takes (here 2 grace times longer than the plant's); one without
+    is accepted after the grace time."""
+    script = tmp_path / "variant_gnc.py"
+    late_s = 2.0 * contract.EXTERNAL_GRACE_S + 1.0
+    script.write_text(VARIANT.format(example=str(ROOT / "examples" / "external_gnc" / "simple_gnc.py"),
+                                     late_s=late_s))
+    out = tmp_path / variant
+    t0 = time.monotonic()
+    p = ltv("run", "scenarios/case1.yaml", "--quiet", "--set", "run.timeout_s=1",
+            "--gnc-cmd", f"exec {sys.executable} {script} {variant}", "--out", out, timeout=300)
+    assert p.returncode in (0, 1), p.stdout + p.stderr
+    s = summary(out)
+    assert s["end_reason"] == "timeout", s
+    if variant == "late":
+        assert s["handshake"]["gnc"] == "announced"
+        assert time.monotonic() - t0 > late_s  # the plant did wait for it
+        plant = json.loads((out / "node-plant.json").read_text())
+        assert plant["ready_received"]["gnc"] >= 1
+    else:
+        assert s["handshake"]["gnc"] == "grace"
+        assert "did not announce itself" in (out / "logs" / "plant.log").read_text()
+
+
 @pytest.mark.ros
 @pytest.mark.slow
 def test_c_gnc_lands_case2_wind_with_sensor_noise(c_gnc, tmp_path):

@@ -53,9 +53,11 @@ the LTV SIL graph.  It is generated from `src/2_contract/ltv_msgs_py/contract.py
    its IMU or pose writer is matched with your reader too (DDS discovery is
    not symmetric; at most 3 s), so no first message is lost to late
    discovery.  (A
-   GNC that does not announce itself is accepted {grace:g} s after its command
-   publisher and sensor subscriptions appear in the ROS graph; the first
-   messages may then be lost.)  The announcements are recorded in `run.mcap`,
+   GNC that does not announce itself, and has no writer on `{ready}`, is
+   accepted {grace:g} s after its command publisher and sensor subscriptions
+   appear in the ROS graph; the first messages may then be lost.  One that has
+   a writer on `{ready}` is waited for until it announces, however long its
+   own discovery takes, up to the start-up time, `--gnc-wait`.)  The announcements are recorded in `run.mcap`,
    the plant counts what it received per role (`ready_received` in
    `node-plant.json`) and `summary.json` says how the GNC joined
    (`handshake.gnc`: `announced`, `grace` or `builtin`).

@@ -235,6 +235,7 @@ class PlantNode(LtvNode):
         need |= set(self.observers)
         deadline = time.monotonic() + self.startup_timeout_s
         external_seen = None
+        announcing = False
         report = time.monotonic() + 5.0
         while True:
             if need <= self.ready_nodes:
@@ -243,7 +244,11 @@ class PlantNode(LtvNode):
                     return
                 seen = (self.count_publishers(contract.TOPIC["command"].name) >= 1
                         and max(self.count_subscribers(contract.TOPIC[k].name) for k in ("imu", "pose")) >= 2)
-                if seen:
+                # a GNC with a writer on the ready topic (one beyond those of the nodes that announced)
+                # will announce once *its* side of discovery is done, which under load may take longer
+                # than the grace: it is waited for (up to the start-up time), not started without
+                announcing = self.count_publishers(contract.TOPIC["ready"].name) > len(need)
+                if seen and not announcing:
                     external_seen = external_seen or time.monotonic()
                     if time.monotonic() - external_seen >= EXTERNAL_GRACE_S:
                         self.get_logger().warning("plant: the external GNC did not announce itself on "
@@ -257,6 +262,10 @@ class PlantNode(LtvNode):
                 self.get_logger().info(f"plant: ready so far: {sorted(self.ready_nodes)}")
             if time.monotonic() > deadline:
                 missing = sorted(need - self.ready_nodes) + (["gnc"] if "gnc" not in self.ready_nodes else [])
+                if missing == ["gnc"] and self.gnc_kind != "builtin" and announcing:
+                    raise TimeoutError(f"the external GNC has a writer on {contract.TOPIC['ready'].name} but "
+                                       f"announced nothing within {self.startup_timeout_s:g} s "
+                                       "(see docs/interface.md)")
                 if missing == ["gnc"] and self.gnc_kind != "builtin":
                     raise TimeoutError(f"no GNC appeared within {self.startup_timeout_s:g} s: no readiness "
                                        f"announcement on {contract.TOPIC['ready'].name} and no publisher on "
