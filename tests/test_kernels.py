@@ -89,6 +89,32 @@ def test_trim_compiled_equals_interpreted():
         assert _hex(a[:5]) == _hex(b[:5]) and a[5:] == b[5:]
 
 
+def test_guidance_compiled_equals_interpreted_in_every_mode_and_phase():
+    """The guidance kernel (phase manager, references, trim, law (17)-(21)) on random estimates and
+    states, for the three guidance modes, both mission kinds and every phase."""
+    from ltv_gnc import guidance as G
+
+    rng = np.random.default_rng(11)
+    model = D.PlantModel()
+    p = D.model_params(model)
+    for mode in ("capability", "paper", "shaped"):
+        for kind in ("vertical", "horizontal"):
+            ms = G.Mission(kind=kind, guidance=mode, distance_m=50.0 if kind == "horizontal" else 0.0,
+                           altitude_m=40.0, lateral_target_m=2.0, vertical_reference_accel_mps2=2.0)
+            gp = G.guidance_params(G.Guidance(model, ms, signal_limit_vertical=0.5 * (mode == "shaped")))
+            for _ in range(60):
+                x = _random_case(rng)[0]
+                nav = np.concatenate((x[:13],))
+                nav[1] = rng.uniform(-0.5, 60.0)
+                g = np.array([float(rng.integers(0, 5)), *rng.normal(0, 5, 2), float(rng.integers(0, 2)),
+                              rng.uniform(40, 100), rng.uniform(0, 1), *rng.normal(0, 30, 3), rng.normal(0, 5),
+                              *rng.normal(0, 2, 2), float(rng.integers(0, 2)), 0.7, 0.7, 0.5, 0.0, 1.5, 1.0, 3.0])
+                ga, gb, oa, ob = g.copy(), g.copy(), np.empty(G.N_GUIDANCE_OUT), np.empty(G.N_GUIDANCE_OUT)
+                G.guidance_step_of(gp, p, ga, nav, oa)
+                G.guidance_step_of.py_func(gp, p, gb, nav, ob)
+                assert _hex(ga) == _hex(gb) and _hex(oa) == _hex(ob), (mode, kind, g)
+
+
 FLIGHT = """
 import json, sys
 from ltv_assembly.scenario import load

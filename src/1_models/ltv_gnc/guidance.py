@@ -35,12 +35,13 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ltv_plant.dynamics import PlantModel
-from ltv_plant.ops import SCALAR, ops_for
-from ltv_plant.quaternion import error_quaternion, rotation_local_to_body
+from ltv_plant.dynamics import PlantModel, member_params, model_params
+from ltv_plant.jit import kernel
+from ltv_plant.ops import clip_kernel
+from ltv_plant.quaternion import error_quaternion_of, rotation_of
 
 from .gains import Gains
-from .trim import Trim, solve_trim
+from .trim import Trim, solve_trim_of
 
 
 class Phase(IntEnum):
@@ -109,38 +110,47 @@ class GuidanceOutput(NamedTuple):
     gimbal_n_trim: float
 
 
-def _slew(value, target, max_step, ops=SCALAR):
-    """Move ``value`` toward ``target`` by at most ``max_step`` (<= 0: jump to the target)."""
-    up, down = value + max_step, value - max_step
-    slewed = ops.where(target > up, up, ops.where(target < down, down, target))
-    return ops.where(max_step <= 0.0, target, slewed)
+# -- the guidance as compiled kernels (ltv_plant.jit) -------------------------------------------
+# The guidance's numbers (mission, gains, the vehicle numbers it uses) are one float vector
+# (GUIDANCE_PARAM_FIELDS), its state another (GUIDANCE_STATE_FIELDS); the kernels below are the only
+# implementation of the phase manager, the reference shaping and the law (17)-(21), for every
+# engine: a single run calls guidance_step_of, the batch engine the member loop
+# guidance_step_members, so member i gets the bits of a single run.
 
+GUIDANCE_PARAM_FIELDS = (
+    "horizontal", "speed_mps", "altitude_m", "distance_m", "lateral_target_m", "braking_altitude_m",
+    "braking_speed_mps", "vertical_reference_accel_mps2", "horizontal_reference_accel_mps2",
+    "touchdown_altitude_m", "position_reference_speed_mps", "position_reference_accel_mps2", "settle_speed_mps",
+    "mode", "thrust_margin", "min_thrust_ratio",
+    "k1", "k2", "k3", "k4", "k5", "k6", "k7", "k8", "k9", "k10",
+    "period_s", "signal_limit_vertical", "signal_limit_horizontal",
+    "full_thrust_n", "gravity_mps2", "tau_throttle_s", "throttle_min", "throttle_max", "throttle_lag_unclipped",
+    "gimbal_max_rad", "mass_dry_kg", "mass_flow_max_kgps",
+)
+"""The guidance's parameter vector: the mission (``horizontal`` 1 for scenario 2; ``mode`` 0
+capability, 1 paper, 2 shaped), the gains, the period and signal limits, and the vehicle numbers
+the guidance uses (``full_thrust_n`` = T0 u_max)."""
+(GP_HORIZONTAL, GP_SPEED, GP_ALTITUDE, GP_DISTANCE, GP_LATERAL, GP_BRAKING_ALT, GP_BRAKING_SPEED, GP_V_ACCEL,
+ GP_H_ACCEL, GP_TOUCHDOWN_ALT, GP_POS_SPEED, GP_POS_ACCEL, GP_SETTLE, GP_MODE, GP_MARGIN, GP_MIN_THRUST,
+ GP_K1, GP_K2, GP_K3, GP_K4, GP_K5, GP_K6, GP_K7, GP_K8, GP_K9, GP_K10,
+ GP_PERIOD, GP_LIM_V, GP_LIM_H, GP_FULL_THRUST, GP_GRAVITY, GP_TAU, GP_T_MIN, GP_T_MAX, GP_LAG_UNCLIPPED,
+ GP_GIMBAL_MAX, GP_M_DRY, GP_MDOT) = range(len(GUIDANCE_PARAM_FIELDS))
+MODES = {"capability": 0.0, "paper": 1.0, "shaped": 2.0}
 
-def _move_reference(x_ref, v_ref, target, v_max, a_max, t, ops=SCALAR):
-    """Move a position reference toward ``target`` with |v| <= v_max and |dv/dt| <= a_max.
-
-    The speed aimed at is the largest that can still stop at the target,
-    sqrt(2 a_max |target - x_ref|), so the reference arrives without overshoot;
-    the velocity is the feed-forward of eq. (20).  Returns (x_ref, vx_ref)."""
-    gap = target - x_ref
-    v_goal = ops.minimum(v_max, ops.sqrt(2.0 * a_max * ops.fabs(gap)))
-    v_goal = ops.where(gap > 0, v_goal, -v_goal)
-    v_new = _slew(v_ref, v_goal, a_max * t, ops)
-    x_new = x_ref + 0.5 * (v_ref + v_new) * t
-    reached = (target - x_new) * gap <= 0.0
-    return ops.where(reached, target, x_new), ops.where(reached, 0.0, v_new)
-
-
-def _stop_distance(speed, accel, ops=SCALAR):
-    """Distance to slew ``speed`` to 0 at ``accel`` (0 for a raw step, accel <= 0)."""
-    raw = accel <= 0.0
-    return ops.where(raw, 0.0, speed * speed / (2.0 * ops.where(raw, 1.0, accel)))
-
-
-def _limit(u, limit, ops):
-    """Saturate a linear-coordinate signal to +-limit (limit <= 0: no limit)."""
-    return u if limit <= 0.0 else ops.clip(u, -limit, limit)
-
+GUIDANCE_STATE_FIELDS = (
+    "phase", "vxd", "vyd", "stopping", "mass_estimate", "last_throttle", "y_ref", "x_ref", "vx_ref", "vyd_plan",
+    "z_ref", "vz_ref", "has_trim", "trim_q3", "trim_q4", "trim_throttle", "trim_gimbal_n", "trim_pitch",
+    "trim_converged", "trim_iterations",
+)
+"""The guidance state as a vector: the fields of :class:`GuidanceState` (``stopping`` 0/1), then its
+trim (``has_trim`` 0 before the first solve)."""
+(G_PHASE, G_VXD, G_VYD, G_STOPPING, G_MASS, G_LAST_THROTTLE, G_Y_REF, G_X_REF, G_VX_REF, G_VYD_PLAN, G_Z_REF,
+ G_VZ_REF, G_HAS_TRIM, G_TRIM_Q3, G_TRIM_Q4, G_TRIM_THROTTLE, G_TRIM_GIMBAL_N, G_TRIM_PITCH, G_TRIM_CONVERGED,
+ G_TRIM_ITERATIONS) = range(len(GUIDANCE_STATE_FIELDS))
+N_GUIDANCE_STATE = len(GUIDANCE_STATE_FIELDS)
+N_GUIDANCE_OUT = len(GuidanceOutput._fields)
+NAV_FIELDS = ("x", "y", "z", "vx", "vy", "vz", "q1", "q2", "q3", "q4", "p", "q", "r")
+"""The navigation estimate as the guidance kernel reads it: position, velocity, quaternion, body rates."""
 
 ASCENT, HORIZONTAL, DESCENT, BRAKING, TOUCHDOWN = (int(p) for p in Phase)
 
@@ -155,7 +165,61 @@ full model (case 2, 7 m/s).  The capability guidance starts the stop over x_d V_
 (the vehicle is that far behind its reference); the planner models V_x as this first-order lag."""
 
 
-def ramp_limits(model: PlantModel, ms: Mission, mass, ops=SCALAR):
+@kernel
+def _min(a, b):
+    """min(a, b) as Python's builtin computes it (the first one unless the second is smaller)."""
+    return b if b < a else a
+
+
+@kernel
+def _max(a, b):
+    """max(a, b) as Python's builtin computes it."""
+    return b if b > a else a
+
+
+@kernel
+def _slew(value, target, max_step):
+    """Move ``value`` toward ``target`` by at most ``max_step`` (<= 0: jump to the target)."""
+    if max_step <= 0.0:
+        return target
+    up, down = value + max_step, value - max_step
+    return up if target > up else (down if target < down else target)
+
+
+@kernel
+def _move_reference(x_ref, v_ref, target, v_max, a_max, t):
+    """Move a position reference toward ``target`` with |v| <= v_max and |dv/dt| <= a_max.
+
+    The speed aimed at is the largest that can still stop at the target,
+    sqrt(2 a_max |target - x_ref|), so the reference arrives without overshoot;
+    the velocity is the feed-forward of eq. (20).  Returns (x_ref, vx_ref)."""
+    gap = target - x_ref
+    v_goal = _min(v_max, math.sqrt(2.0 * a_max * abs(gap)))
+    if not gap > 0:
+        v_goal = -v_goal
+    v_new = _slew(v_ref, v_goal, a_max * t)
+    x_new = x_ref + 0.5 * (v_ref + v_new) * t
+    if (target - x_new) * gap <= 0.0:  # reached
+        return target, 0.0
+    return x_new, v_new
+
+
+@kernel
+def _stop_distance(speed, accel):
+    """Distance to slew ``speed`` to 0 at ``accel`` (0 for a raw step, accel <= 0)."""
+    if accel <= 0.0:
+        return 0.0
+    return speed * speed / (2.0 * accel)
+
+
+@kernel
+def _limit(u, limit):
+    """Saturate a linear-coordinate signal to +-limit (limit <= 0: no limit)."""
+    return u if limit <= 0.0 else clip_kernel(u, -limit, limit)
+
+
+@kernel
+def ramp_limits(gp, mass):
     """The reference accelerations the capability plan may ask for at the estimated ``mass``.
 
     Returns ``(a_up, a_dn, a_h)`` [m/s^2]:
@@ -171,21 +235,22 @@ def ramp_limits(model: PlantModel, ms: Mission, mass, ops=SCALAR):
       - g^2).
     Each is bounded by the scenario's ``vertical_reference_accel_mps2`` (resp.
     ``horizontal_reference_accel_mps2``) when that is above 0, and floored at ``A_FLOOR_MPS2``.
-    Works on floats and (N,) arrays."""
-    veh, act = model.vehicle, model.actuators
-    g = model.gravity_mps2
-    t_w = veh.thrust_max_n * act.throttle_max / mass  # full-thrust acceleration
-    a_up = ms.thrust_margin * (t_w - g)
-    a_dn = g * (1.0 - ms.min_thrust_ratio) + 0.0 * mass
-    a_h = ms.thrust_margin * ops.sqrt(ops.maximum(t_w * t_w - g * g, 0.0))
-    cap_v, cap_h = ms.vertical_reference_accel_mps2, ms.horizontal_reference_accel_mps2
-    a_up = ops.where(cap_v > 0.0, ops.minimum(a_up, cap_v), a_up)
-    a_dn = ops.where(cap_v > 0.0, ops.minimum(a_dn, cap_v), a_dn)
-    a_h = ops.where(cap_h > 0.0, ops.minimum(a_h, cap_h), a_h)
-    return ops.maximum(a_up, A_FLOOR_MPS2), ops.maximum(a_dn, A_FLOOR_MPS2), ops.maximum(a_h, A_FLOOR_MPS2)
+    ``gp`` is the guidance's parameter vector (``GUIDANCE_PARAM_FIELDS``)."""
+    g = gp[GP_GRAVITY]
+    t_w = gp[GP_FULL_THRUST] / mass  # full-thrust acceleration
+    a_up = gp[GP_MARGIN] * (t_w - g)
+    a_dn = g * (1.0 - gp[GP_MIN_THRUST]) + 0.0 * mass
+    a_h = gp[GP_MARGIN] * math.sqrt(_max(t_w * t_w - g * g, 0.0))
+    cap_v, cap_h = gp[GP_V_ACCEL], gp[GP_H_ACCEL]
+    if cap_v > 0.0:
+        a_up, a_dn = _min(a_up, cap_v), _min(a_dn, cap_v)
+    if cap_h > 0.0:
+        a_h = _min(a_h, cap_h)
+    return _max(a_up, A_FLOOR_MPS2), _max(a_dn, A_FLOOR_MPS2), _max(a_h, A_FLOOR_MPS2)
 
 
-def braking_profile(ms: Mission, y, vyd, a_up, lag_s, ops=SCALAR):
+@kernel
+def braking_profile(gp, y, vyd, a_up, lag_s):
     """The descent's velocity reference from the altitude (capability mode), negative down.
 
     The braking from the descent speed to V_y4 at ``a_up`` must end at y_f (``braking_altitude_m``,
@@ -196,9 +261,308 @@ def braking_profile(ms: Mission, y, vyd, a_up, lag_s, ops=SCALAR):
     Being a function of the altitude and not of the time, the profile re-plans every tick: a
     vehicle that lags behind it meets a reference that asks for more thrust, within the authority
     kept by ``thrust_margin``."""
-    h = ops.maximum(y + vyd * lag_s - ms.braking_altitude_m, 0.0)
-    v4 = ms.braking_speed_mps
-    return -ops.minimum(ops.sqrt(v4 * v4 + 2.0 * a_up * h), ms.speed_mps)
+    h = _max(y + vyd * lag_s - gp[GP_BRAKING_ALT], 0.0)
+    v4 = gp[GP_BRAKING_SPEED]
+    return -_min(math.sqrt(v4 * v4 + 2.0 * a_up * h), gp[GP_SPEED])
+
+
+@kernel
+def _advance_phase_capability(gp, g, x, y, vx):
+    """Phase manager of the capability mode (the default): updates the state vector ``g`` in place."""
+    phase = g[G_PHASE]
+    a_up, a_dn, a_h = ramp_limits(gp, g[G_MASS])
+    # ASCENT -> HORIZONTAL (scenario 2) or DESCENT: the V_yd -> 0 ramp at a_dn ends at y_d.
+    # The vehicle follows V_yd, the planned V_yd_plan delayed by the lag filter (tau_T): the ramp of
+    # V_yd_plan ends V_yd_plan^2 / (2 a_dn) higher, V_yd's tau_T V_yd later still.
+    tau = gp[GP_TAU]
+    r = g[G_VYD_PLAN]
+    lead_a = (r * r / (2.0 * a_dn) if r > 0.0 else 0.0) + _max(g[G_VYD], 0.0) * tau
+    go_a = phase == ASCENT and y >= gp[GP_ALTITUDE] - lead_a
+    # HORIZONTAL: stop over x_d (V_xd -> 0 at a_h, started V_xd^2 / (2 a_h) + V_xd tau_x before it:
+    # the vehicle is V_xd tau_x behind its reference), then DESCENT once settled.
+    in_h = phase == HORIZONTAL
+    vxd = g[G_VXD]
+    lead_h = vxd * vxd / (2.0 * a_h) + vxd * HORIZONTAL_LAG_S
+    stopping = g[G_STOPPING] != 0.0
+    stopping = stopping or (in_h and (not stopping) and x >= gp[GP_DISTANCE] - lead_h)
+    go_h = in_h and stopping and vxd <= 0.0 and abs(vx) <= gp[GP_SETTLE]
+    # DESCENT -> BRAKING once the reference meets the braking profile below V; BRAKING -> TOUCHDOWN.
+    prof = braking_profile(gp, y, g[G_VYD], a_up, tau)
+    go_d = phase == DESCENT and prof > -gp[GP_SPEED] and r <= prof
+    go_b = phase == BRAKING and y <= gp[GP_TOUCHDOWN_ALT]
+    if go_a:
+        g[G_Y_REF] = gp[GP_ALTITUDE] - lead_a
+    if go_h:
+        g[G_X_REF], g[G_VX_REF] = x, vx
+    g[G_STOPPING] = 1.0 if stopping else 0.0
+    g[G_PHASE] = _next_phase(gp, phase, go_a, go_h, go_d, go_b)
+
+
+@kernel
+def _next_phase(gp, phase, go_a, go_h, go_d, go_b):
+    if go_a:
+        return HORIZONTAL if gp[GP_HORIZONTAL] != 0.0 else DESCENT
+    if go_h:
+        return DESCENT
+    if go_d:
+        return BRAKING
+    if go_b:
+        return TOUCHDOWN
+    return phase
+
+
+@kernel
+def _references_capability(gp, g, y):
+    """Reference shaping of the capability mode: V_xd, V_yd (planned and lag-filtered), the x, y, z
+    references, in place in ``g``."""
+    phase = g[G_PHASE]
+    t = gp[GP_PERIOD]
+    a_up, a_dn, a_h = ramp_limits(gp, g[G_MASS])
+    in_h = phase == HORIZONTAL
+    vx_t = (0.0 if g[G_STOPPING] != 0.0 else gp[GP_SPEED]) if in_h else 0.0
+    tau = gp[GP_TAU]
+    r = g[G_VYD_PLAN]
+    prof = braking_profile(gp, y, g[G_VYD], a_up, tau)
+    if phase == BRAKING:
+        prof = _max(prof, r)  # braking never speeds the descent up
+    if phase == ASCENT:
+        vy_t = gp[GP_SPEED]
+    elif in_h:
+        vy_t = 0.0
+    elif phase == TOUCHDOWN:
+        vy_t = -gp[GP_BRAKING_SPEED]
+    else:
+        vy_t = prof
+    r_new = clip_kernel(vy_t, r - a_dn * t, r + a_up * t)
+    # Throttle-lag filter: V_yd follows the plan with the engine's time constant, so the reference's
+    # acceleration changes no faster than the thrust can (no jerk the actuator cannot follow).
+    alpha = 1.0 - math.exp(-t / tau)
+    vyd_old = g[G_VYD]
+    vyd = vyd_old + alpha * (r_new - vyd_old)
+    if abs(r_new - vyd) < 1e-9:
+        vyd = r_new  # settled: exactly the plan (steady phases)
+    if phase >= DESCENT:  # DESCENT, BRAKING, TOUCHDOWN: the x reference slews to the target
+        target_x = gp[GP_DISTANCE] if gp[GP_HORIZONTAL] != 0.0 else 0.0
+        g[G_X_REF], g[G_VX_REF] = _move_reference(g[G_X_REF], g[G_VX_REF], target_x, gp[GP_POS_SPEED],
+                                                  gp[GP_POS_ACCEL], t)
+    if in_h:
+        g[G_Y_REF] = g[G_Y_REF] + 0.5 * (vyd_old + vyd) * t
+    # The lateral target z_d: the z reference moves from the pad at the position reference's speed and
+    # acceleration from lift-off on (a raw z_d step in (20) would tilt the vehicle off the pad); the
+    # planner refuses a mission too short for it (ltv_gnc.planner.lateral_reference_gap).
+    g[G_Z_REF], g[G_VZ_REF] = _move_reference(g[G_Z_REF], g[G_VZ_REF], gp[GP_LATERAL], gp[GP_POS_SPEED],
+                                              gp[GP_POS_ACCEL], t)
+    g[G_VXD] = _slew(g[G_VXD], vx_t, a_h * t)
+    g[G_VYD], g[G_VYD_PLAN] = vyd, r_new
+
+
+@kernel
+def _advance_phase(gp, g, x, y, vx):
+    """Phase manager of the paper and shaped modes, in place in ``g``."""
+    phase = g[G_PHASE]
+    # shaped: V_yd slewed at vertical_reference_accel_mps2 (0: raw steps); paper: raw V_yd steps
+    av = gp[GP_V_ACCEL] if gp[GP_MODE] == 2.0 else 0.0
+    ah = gp[GP_H_ACCEL]
+    vyd, vxd = g[G_VYD], g[G_VXD]
+    # ASCENT -> HORIZONTAL (scenario 2) or DESCENT, the ramp ending at y_d.
+    lead_a = _stop_distance(vyd, av)
+    go_a = phase == ASCENT and y >= gp[GP_ALTITUDE] - lead_a
+    # HORIZONTAL: stop over x_d, then DESCENT once settled.
+    in_h = phase == HORIZONTAL
+    stopping = g[G_STOPPING] != 0.0
+    stopping = stopping or (in_h and (not stopping) and x >= gp[GP_DISTANCE] - _stop_distance(vxd, ah))
+    go_h = in_h and stopping and vxd <= 0.0 and abs(vx) <= gp[GP_SETTLE]
+    # DESCENT -> BRAKING at y_f (earlier by the ramp), BRAKING -> TOUCHDOWN.
+    lead_d = _stop_distance(vyd, av) - _stop_distance(gp[GP_BRAKING_SPEED], av)
+    go_d = phase == DESCENT and y <= gp[GP_BRAKING_ALT] + lead_d
+    go_b = phase == BRAKING and y <= gp[GP_TOUCHDOWN_ALT]
+    if go_a:
+        g[G_Y_REF] = gp[GP_ALTITUDE] - lead_a
+    if go_h:
+        g[G_X_REF], g[G_VX_REF] = x, vx
+    g[G_STOPPING] = 1.0 if stopping else 0.0
+    g[G_PHASE] = _next_phase(gp, phase, go_a, go_h, go_d, go_b)
+
+
+@kernel
+def _references(gp, g):
+    """Reference shaping of the paper and shaped modes, in place in ``g``."""
+    phase = g[G_PHASE]
+    t = gp[GP_PERIOD]
+    av = gp[GP_V_ACCEL] if gp[GP_MODE] == 2.0 else 0.0
+    ah = gp[GP_H_ACCEL]
+    in_h = phase == HORIZONTAL
+    vx_t = (0.0 if g[G_STOPPING] != 0.0 else gp[GP_SPEED]) if in_h else 0.0
+    if phase == ASCENT:
+        vy_t = gp[GP_SPEED]
+    elif in_h:
+        vy_t = 0.0
+    elif phase == DESCENT:
+        vy_t = -gp[GP_SPEED]
+    else:
+        vy_t = -gp[GP_BRAKING_SPEED]
+    a_y = ah if in_h else av
+    vyd_old = g[G_VYD]
+    vyd = _slew(vyd_old, vy_t, a_y * t)
+    if phase >= DESCENT:  # DESCENT, BRAKING, TOUCHDOWN: the x reference slews to the target
+        target_x = gp[GP_DISTANCE] if gp[GP_HORIZONTAL] != 0.0 else 0.0
+        g[G_X_REF], g[G_VX_REF] = _move_reference(g[G_X_REF], g[G_VX_REF], target_x, gp[GP_POS_SPEED],
+                                                  gp[GP_POS_ACCEL], t)
+    if in_h:
+        g[G_Y_REF] = g[G_Y_REF] + 0.5 * (vyd_old + vyd) * t
+    g[G_VXD] = _slew(g[G_VXD], vx_t, ah * t)
+    g[G_VYD] = vyd
+
+
+@kernel
+def advance_and_reference(gp, g, x, y, vx):
+    """The phase manager then the reference shaping of the mode of ``gp``, in place in ``g``."""
+    if gp[GP_MODE] == 0.0:
+        _advance_phase_capability(gp, g, x, y, vx)
+        _references_capability(gp, g, y)
+    else:
+        _advance_phase(gp, g, x, y, vx)
+        _references(gp, g)
+
+
+@kernel
+def guidance_step_of(gp, p, g, nav, out):
+    """One guidance update: the state vector ``g`` is advanced in place and the command written to
+    ``out`` (the fields of :class:`GuidanceOutput`).  ``nav`` is the estimate (``NAV_FIELDS``), ``p``
+    the plant's parameter vector (the trim is the equilibrium of the simulated vehicle)."""
+    x, y, z, vx, vy, vz = nav[0], nav[1], nav[2], nav[3], nav[4], nav[5]
+    quat = (nav[6], nav[7], nav[8], nav[9])
+    p_rate, q_rate, r_rate = nav[10], nav[11], nav[12]
+    advance_and_reference(gp, g, x, y, vx)
+    capability = gp[GP_MODE] == 0.0
+    phase = g[G_PHASE]
+    horizontal = phase == HORIZONTAL
+    vxd, vyd = g[G_VXD], g[G_VYD]
+    # z reference: capability mode moves it to z_d (z_ref, vz_ref); the paper's law steps to z_d
+    z_d = g[G_Z_REF] if capability else gp[GP_LATERAL]
+    vz_d = g[G_VZ_REF] if capability else 0.0
+    x_d = g[G_X_REF]  # 0 during the ascent (vertical above the pad), then slewed to the target
+
+    # Base movement (40)-(42) for the reference velocity at the estimated mass.
+    q3t, q4t, throttle_trim, gimbal_n_trim, pitch, converged, iterations = solve_trim_of(
+        p, vxd if horizontal else 0.0, vyd, _max(y, 0.0), g[G_MASS], g[G_HAS_TRIM] != 0.0,
+        g[G_TRIM_Q3], g[G_TRIM_THROTTLE], g[G_TRIM_GIMBAL_N], 1e-9, 4)
+    qe = error_quaternion_of((0.0, 0.0, q3t, q4t), quat)  # eq. (17)
+    if qe[3] < 0.0:  # shortest rotation
+        qe = (-qe[0], -qe[1], -qe[2], -qe[3])
+    a = rotation_of(quat[0], quat[1], quat[2], quat[3])  # a_ij of eq. (18)
+
+    # Linear-coordinate signals: eq. (20) ascending/descending, eq. (21) horizontal, saturated.
+    lim_v, lim_h = gp[GP_LIM_V], gp[GP_LIM_H]
+    k1, k2, k3, k4, k5, k6 = gp[GP_K1], gp[GP_K2], gp[GP_K3], gp[GP_K4], gp[GP_K5], gp[GP_K6]
+    k7, k8, k9, k10 = gp[GP_K7], gp[GP_K8], gp[GP_K9], gp[GP_K10]
+    if horizontal:
+        u_x = _limit(k9 * (vx - vxd), lim_h)
+        u_y = _limit(k10 * (y - g[G_Y_REF]) + k9 * (vy - vyd), lim_h)
+    else:
+        u_x = _limit(k8 * (x - x_d) + k9 * (vx - g[G_VX_REF]), lim_v)
+        u_y = _limit(k9 * (vy - vyd), lim_v)
+    u_z = k8 * (z - z_d) + k9 * (vz - vz_d)
+    u_z = _limit(u_z, lim_h) if horizontal else _limit(u_z, lim_v)
+    # Axial velocity signal, eq. (19).
+    u_u = k7 * ((vx - vxd) * a[0][0] + (vy - vyd) * a[0][1] + vz * a[0][2])
+    # Guidance signals, eq. (18).
+    u_l = -2.0 * k2 * qe[0] - k1 * p_rate
+    u_m = -2.0 * k6 * qe[1] - k5 * q_rate + u_x * a[2][0] + u_y * a[2][1] + u_z * a[2][2]
+    u_n = gimbal_n_trim - 2.0 * k4 * qe[2] - k3 * r_rate - u_x * a[1][0] - u_y * a[1][1] - u_z * a[1][2]
+    u_t = throttle_trim - u_u - u_x * a[0][0] - u_y * a[0][1] - u_z * a[0][2]
+
+    throttle_cmd = clip_kernel(u_t, gp[GP_T_MIN], gp[GP_T_MAX])
+    throttle_out = u_t if gp[GP_LAG_UNCLIPPED] != 0.0 else throttle_cmd  # paper actuator: the raw u_T
+    gmax = gp[GP_GIMBAL_MAX]
+    # Mass estimate: integrate eq. (7) with the commanded throttle (the GNC's own model).
+    g[G_MASS] = _max(gp[GP_M_DRY], g[G_MASS] - gp[GP_MDOT] * throttle_cmd * gp[GP_PERIOD])
+    g[G_LAST_THROTTLE] = throttle_cmd
+    g[G_HAS_TRIM], g[G_TRIM_Q3], g[G_TRIM_Q4], g[G_TRIM_THROTTLE] = 1.0, q3t, q4t, throttle_trim
+    g[G_TRIM_GIMBAL_N], g[G_TRIM_PITCH] = gimbal_n_trim, pitch
+    g[G_TRIM_CONVERGED], g[G_TRIM_ITERATIONS] = 1.0 if converged else 0.0, iterations
+    out[0], out[1], out[2], out[3] = throttle_out, clip_kernel(u_n, -gmax, gmax), clip_kernel(u_m, -gmax, gmax), u_l
+    out[4], out[5], out[6], out[7], out[8], out[9] = phase, vxd, vyd, pitch, throttle_trim, gimbal_n_trim
+
+
+@kernel
+def guidance_step_members(gps, ps, gs, navs, outs):
+    """:func:`guidance_step_of` for every member (row) of the batch."""
+    for j in range(gs.shape[0]):
+        guidance_step_of(gps[j], ps[j], gs[j], navs[j], outs[j])
+
+
+def guidance_params(guidance: "Guidance") -> np.ndarray:
+    """The parameter vector (``GUIDANCE_PARAM_FIELDS``) of ``guidance``: (N_GP,), or (N, N_GP) rows when
+    mission or vehicle numbers are per-member (N,) arrays (a stacked batch).  Cached on the block."""
+    cached = guidance.__dict__.get("_params")
+    if cached is not None:
+        return cached
+    ms, gn, model = guidance.mission, guidance.gains, guidance.model
+    veh, act = model.vehicle, model.actuators
+    values = (1.0 if ms.kind == "horizontal" else 0.0, ms.speed_mps, ms.altitude_m, ms.distance_m,
+              ms.lateral_target_m, ms.braking_altitude_m, ms.braking_speed_mps, ms.vertical_reference_accel_mps2,
+              ms.horizontal_reference_accel_mps2, ms.touchdown_altitude_m, ms.position_reference_speed_mps,
+              ms.position_reference_accel_mps2, ms.settle_speed_mps, MODES.get(ms.guidance, 0.0),
+              ms.thrust_margin, ms.min_thrust_ratio,
+              gn.k1, gn.k2, gn.k3, gn.k4, gn.k5, gn.k6, gn.k7, gn.k8, gn.k9, gn.k10,
+              guidance.period_s, guidance.signal_limit_vertical, guidance.signal_limit_horizontal,
+              veh.thrust_max_n * act.throttle_max, model.gravity_mps2, act.tau_throttle_s, act.throttle_min,
+              act.throttle_max, float(act.throttle_lag_unclipped), act.gimbal_max_rad, veh.mass_dry_kg,
+              veh.mass_flow_max_kgps)
+    n = max((np.size(v) for v in values if isinstance(v, np.ndarray) and np.ndim(v) > 0), default=None)
+    if n is None:
+        gp = np.array([float(v) for v in values])
+    else:
+        gp = np.ascontiguousarray(np.stack([np.broadcast_to(np.asarray(v, dtype=float), (n,)) for v in values],
+                                           axis=1))
+    object.__setattr__(guidance, "_params", gp)
+    return gp
+
+
+def _member_rows(vector: np.ndarray, n: int) -> np.ndarray:
+    return vector if vector.ndim == 2 else np.ascontiguousarray(np.broadcast_to(vector, (n, vector.size)))
+
+
+def state_vector(st: GuidanceState) -> np.ndarray:
+    """The state vector (``GUIDANCE_STATE_FIELDS``) of a single run's :class:`GuidanceState`."""
+    tr = st.trim
+    head = (float(st.phase), st.vxd, st.vyd, 1.0 if st.stopping else 0.0, st.mass_estimate, st.last_throttle,
+            st.y_ref, st.x_ref, st.vx_ref, st.vyd_plan, st.z_ref, st.vz_ref)
+    if tr is None:
+        return np.array(head + (0.0,) * 8, dtype=float)
+    return np.array(head + (1.0, tr.q3, tr.q4, tr.throttle, tr.gimbal_n_rad, tr.pitch_rad,
+                            1.0 if tr.converged else 0.0, float(tr.iterations)), dtype=float)
+
+
+def state_of(g) -> GuidanceState:
+    """The :class:`GuidanceState` of a single run's state vector."""
+    v = g.tolist()
+    trim = (Trim(v[13], v[14], v[15], v[16], v[17], v[18] != 0.0, int(v[19])) if v[12] != 0.0 else None)
+    return GuidanceState(int(v[0]), v[1], v[2], v[3] != 0.0, trim, v[4], v[5], v[6], v[7], v[8], v[9], v[10], v[11])
+
+
+def _batch_state_matrix(st: GuidanceState, n: int) -> np.ndarray:
+    g = np.zeros((n, N_GUIDANCE_STATE))
+    for i, v in enumerate((st.phase, st.vxd, st.vyd, st.stopping, st.mass_estimate, st.last_throttle, st.y_ref,
+                           st.x_ref, st.vx_ref, st.vyd_plan, st.z_ref, st.vz_ref)):
+        g[:, i] = v
+    tr = st.trim
+    if tr is not None:
+        g[:, G_HAS_TRIM] = 1.0
+        for i, v in zip(range(G_TRIM_Q3, N_GUIDANCE_STATE), (tr.q3, tr.q4, tr.throttle, tr.gimbal_n_rad, tr.pitch_rad,
+                                                             tr.converged, tr.iterations)):
+            g[:, i] = v
+    return g
+
+
+def _batch_state_of(g: np.ndarray) -> GuidanceState:
+    c = g.T
+    trim = Trim(c[G_TRIM_Q3], c[G_TRIM_Q4], c[G_TRIM_THROTTLE], c[G_TRIM_GIMBAL_N], c[G_TRIM_PITCH],
+                c[G_TRIM_CONVERGED] != 0.0, c[G_TRIM_ITERATIONS].astype(np.int64))
+    return GuidanceState(c[G_PHASE].astype(np.int64), c[G_VXD], c[G_VYD], c[G_STOPPING] != 0.0, trim, c[G_MASS],
+                         c[G_LAST_THROTTLE], c[G_Y_REF], c[G_X_REF], c[G_VX_REF], c[G_VYD_PLAN], c[G_Z_REF],
+                         c[G_VZ_REF])
 
 
 @dataclass(frozen=True)
@@ -220,11 +584,14 @@ class Guidance:
     of the scenarios (vertical_reference_accel 5 m/s^2 in case 1) keep the velocity errors
     small and fly the noise without it, so it is off by default; it is not a scenario key.
 
+    The law is the compiled kernel :func:`guidance_step_of` on the vectors of the parameters
+    (:func:`guidance_params`) and of the state (:func:`state_vector`).
+
     Batch form: every state leaf may be an (N,) array (``phase`` an int array,
     ``stopping`` a bool array, ``trim`` a Trim of arrays) and the mission's numbers
     (speed, altitude, distance, braking altitude, ...) may be (N,) arrays too (the
-    envelope sweeps); ``mission.kind`` is common to the batch.  The phase manager and
-    the references are written with ``where`` so each member follows its own phase.
+    envelope sweeps); ``mission.kind`` is common to the batch.  Each member runs the
+    kernel of a single run (:func:`guidance_step_members`), so it follows its own phase.
     """
 
     model: PlantModel
@@ -236,8 +603,13 @@ class Guidance:
     signal_limit_horizontal: float = 0.0
 
     def prepare(self) -> None:
-        """Load the compiled trim kernels (:mod:`ltv_plant.jit`) by one solve; nothing changes."""
-        solve_trim(self.model, 0.0, 0.0, 0.0, self.model.vehicle.mass_initial_kg)
+        """Load the compiled guidance and trim kernels (:mod:`ltv_plant.jit`) by one step; nothing changes."""
+        nav = np.zeros(len(NAV_FIELDS))
+        nav[9] = 1.0
+        g = state_vector(self.initial_state())
+        gp = guidance_params(self)
+        guidance_step_of(gp if gp.ndim == 1 else gp[0], model_params(self.model) if gp.ndim == 1 else
+                         member_params(self.model, gp.shape[0])[0], g, nav, np.empty(N_GUIDANCE_OUT))
 
     def initial_state(self, vyd0: float = 0.1) -> GuidanceState:
         m = self.model.vehicle.mass_initial_kg
@@ -251,176 +623,34 @@ class Guidance:
                              None, np.array(np.broadcast_to(np.asarray(m, dtype=float), (members,))),
                              z.copy(), z.copy(), z.copy(), z.copy(), np.full(members, vyd0), z.copy(), z.copy())
 
-    # -- phase manager, capability mode (the default) ------------------------------------------
-    def _advance_phase_capability(self, st: GuidanceState, pos, vel, ops) -> GuidanceState:
-        ms = self.mission
-        where, land, lnot = ops.where, ops.land, ops.lnot
-        phase, stopping = st.phase, st.stopping
-        x, y = pos[0], pos[1]
-        a_up, a_dn, a_h = ramp_limits(self.model, ms, st.mass_estimate, ops)
-        # ASCENT -> HORIZONTAL (scenario 2) or DESCENT: the V_yd -> 0 ramp at a_dn ends at y_d.
-        # The vehicle follows V_yd, the planned V_yd_plan delayed by the lag filter (tau_T): the ramp of
-        # V_yd_plan ends V_yd_plan^2 / (2 a_dn) higher, V_yd's tau_T V_yd later still.
-        tau = self.model.actuators.tau_throttle_s
-        r = st.vyd_plan
-        lead_a = where(r > 0.0, r * r / (2.0 * a_dn), 0.0) + ops.maximum(st.vyd, 0.0) * tau
-        go_a = land(phase == ASCENT, y >= ms.altitude_m - lead_a)
-        y_ref = where(go_a, ms.altitude_m - lead_a, st.y_ref)
-        # HORIZONTAL: stop over x_d (V_xd -> 0 at a_h, started V_xd^2 / (2 a_h) + V_xd tau_x before it:
-        # the vehicle is V_xd tau_x behind its reference), then DESCENT once settled.
-        in_h = phase == HORIZONTAL
-        lead_h = st.vxd * st.vxd / (2.0 * a_h) + st.vxd * HORIZONTAL_LAG_S
-        stopping = ops.lor(stopping, land(in_h, land(lnot(stopping), x >= ms.distance_m - lead_h)))
-        go_h = land(in_h, land(stopping, land(st.vxd <= 0.0, ops.fabs(vel[0]) <= ms.settle_speed_mps)))
-        x_ref, vx_ref = where(go_h, x, st.x_ref), where(go_h, vel[0], st.vx_ref)
-        # DESCENT -> BRAKING once the reference meets the braking profile below V; BRAKING -> TOUCHDOWN.
-        prof = braking_profile(ms, y, st.vyd, a_up, tau, ops)
-        go_d = land(phase == DESCENT, land(prof > -ms.speed_mps, r <= prof))
-        go_b = land(phase == BRAKING, y <= ms.touchdown_altitude_m)
-        after_ascent = HORIZONTAL if ms.kind == "horizontal" else DESCENT
-        phase = where(go_a, after_ascent, where(go_h, DESCENT, where(go_d, BRAKING, where(go_b, TOUCHDOWN, phase))))
-        return st._replace(phase=phase, stopping=stopping, y_ref=y_ref, x_ref=x_ref, vx_ref=vx_ref)
-
-    def _references_capability(self, st: GuidanceState, pos, ops) -> GuidanceState:
-        ms = self.mission
-        where = ops.where
-        phase = st.phase
-        t = self.period_s
-        a_up, a_dn, a_h = ramp_limits(self.model, ms, st.mass_estimate, ops)
-        in_h = phase == HORIZONTAL
-        vx_t = where(in_h, where(st.stopping, 0.0, ms.speed_mps), 0.0)
-        tau = self.model.actuators.tau_throttle_s
-        r = st.vyd_plan
-        prof = braking_profile(ms, pos[1], st.vyd, a_up, tau, ops)
-        prof = where(phase == BRAKING, ops.maximum(prof, r), prof)  # braking never speeds the descent up
-        vy_t = where(phase == ASCENT, ms.speed_mps,
-                     where(in_h, 0.0, where(phase == TOUCHDOWN, -ms.braking_speed_mps, prof)))
-        r_new = ops.clip(vy_t, r - a_dn * t, r + a_up * t)
-        # Throttle-lag filter: V_yd follows the plan with the engine's time constant, so the reference's
-        # acceleration changes no faster than the thrust can (no jerk the actuator cannot follow).
-        alpha = 1.0 - math.exp(-t / tau)
-        vyd = st.vyd + alpha * (r_new - st.vyd)
-        vyd = where(ops.fabs(r_new - vyd) < 1e-9, r_new, vyd)  # settled: exactly the plan (steady phases)
-        down = phase >= DESCENT  # DESCENT, BRAKING, TOUCHDOWN: the x reference slews to the target
-        x_mv, v_mv = _move_reference(st.x_ref, st.vx_ref, ms.target[0], ms.position_reference_speed_mps,
-                                     ms.position_reference_accel_mps2, t, ops)
-        y_ref = where(in_h, st.y_ref + 0.5 * (st.vyd + vyd) * t, st.y_ref)
-        # The lateral target z_d: the z reference moves from the pad at the position reference's speed and
-        # acceleration from lift-off on (a raw z_d step in (20) would tilt the vehicle off the pad); the
-        # planner refuses a mission too short for it (ltv_gnc.planner.lateral_reference_gap).
-        z_mv, vz_mv = _move_reference(st.z_ref, st.vz_ref, ms.lateral_target_m, ms.position_reference_speed_mps,
-                                      ms.position_reference_accel_mps2, t, ops)
-        return st._replace(vxd=_slew(st.vxd, vx_t, a_h * t, ops), vyd=vyd, y_ref=y_ref, vyd_plan=r_new,
-                           x_ref=where(down, x_mv, st.x_ref), vx_ref=where(down, v_mv, st.vx_ref),
-                           z_ref=z_mv, vz_ref=vz_mv)
-
-    # -- phase manager, paper mode ----------------------------------------------------------------
-    def _advance_phase(self, st: GuidanceState, pos, vel, ops) -> GuidanceState:
-        ms = self.mission
-        where, land, lnot = ops.where, ops.land, ops.lnot
-        phase, stopping = st.phase, st.stopping
-        x, y = pos[0], pos[1]
-        # shaped: V_yd slewed at vertical_reference_accel_mps2 (0: raw steps); paper: raw V_yd steps
-        av = ms.vertical_reference_accel_mps2 if ms.guidance == "shaped" else 0.0
-        ah = ms.horizontal_reference_accel_mps2
-        # ASCENT -> HORIZONTAL (scenario 2) or DESCENT, the ramp ending at y_d.
-        lead_a = _stop_distance(st.vyd, av, ops)
-        go_a = land(phase == ASCENT, y >= ms.altitude_m - lead_a)
-        y_ref = where(go_a, ms.altitude_m - lead_a, st.y_ref)
-        # HORIZONTAL: stop over x_d, then DESCENT once settled.
-        in_h = phase == HORIZONTAL
-        stopping = ops.lor(stopping, land(in_h, land(lnot(stopping),
-                                                     x >= ms.distance_m - _stop_distance(st.vxd, ah, ops))))
-        go_h = land(in_h, land(stopping, land(st.vxd <= 0.0, ops.fabs(vel[0]) <= ms.settle_speed_mps)))
-        x_ref, vx_ref = where(go_h, x, st.x_ref), where(go_h, vel[0], st.vx_ref)
-        # DESCENT -> BRAKING at y_f (earlier by the ramp), BRAKING -> TOUCHDOWN.
-        lead_d = _stop_distance(st.vyd, av, ops) - _stop_distance(ms.braking_speed_mps, av, ops)
-        go_d = land(phase == DESCENT, y <= ms.braking_altitude_m + lead_d)
-        go_b = land(phase == BRAKING, y <= ms.touchdown_altitude_m)
-        after_ascent = HORIZONTAL if ms.kind == "horizontal" else DESCENT
-        phase = where(go_a, after_ascent, where(go_h, DESCENT, where(go_d, BRAKING, where(go_b, TOUCHDOWN, phase))))
-        return st._replace(phase=phase, stopping=stopping, y_ref=y_ref, x_ref=x_ref, vx_ref=vx_ref)
-
-    def _references(self, st: GuidanceState, ops) -> GuidanceState:
-        ms = self.mission
-        where = ops.where
-        phase = st.phase
-        t = self.period_s
-        # shaped: V_yd slewed at vertical_reference_accel_mps2 (0: raw steps); paper: raw V_yd steps
-        av = ms.vertical_reference_accel_mps2 if ms.guidance == "shaped" else 0.0
-        ah = ms.horizontal_reference_accel_mps2
-        in_h = phase == HORIZONTAL
-        vx_t = where(in_h, where(st.stopping, 0.0, ms.speed_mps), 0.0)
-        vy_t = where(phase == ASCENT, ms.speed_mps,
-                     where(in_h, 0.0, where(phase == DESCENT, -ms.speed_mps, -ms.braking_speed_mps)))
-        a_y = where(in_h, ah, av)
-        vyd = _slew(st.vyd, vy_t, a_y * t, ops)
-        down = phase >= DESCENT  # DESCENT, BRAKING, TOUCHDOWN: the x reference slews to the target
-        x_mv, v_mv = _move_reference(st.x_ref, st.vx_ref, ms.target[0], ms.position_reference_speed_mps,
-                                     ms.position_reference_accel_mps2, t, ops)
-        y_ref = where(in_h, st.y_ref + 0.5 * (st.vyd + vyd) * t, st.y_ref)
-        return st._replace(vxd=_slew(st.vxd, vx_t, ah * t, ops), vyd=vyd, y_ref=y_ref,
-                           x_ref=where(down, x_mv, st.x_ref), vx_ref=where(down, v_mv, st.vx_ref))
+    def advance_and_reference(self, st: GuidanceState, position, velocity) -> GuidanceState:
+        """The phase manager and the reference shaping of one tick (single run), as :meth:`step` runs
+        them: what the planner (:mod:`ltv_gnc.planner`) predicts with."""
+        g = state_vector(st)
+        advance_and_reference(guidance_params(self), g, float(position[0]), float(position[1]), float(velocity[0]))
+        return state_of(g)
 
     # -- the law -------------------------------------------------------------
     def step(self, t, st: GuidanceState, nav, rng=None) -> tuple[GuidanceState, GuidanceOutput]:
         """One guidance update from the navigation estimate ``nav`` (position, velocity, quaternion, body_rates)."""
-        g, ms, model = self.gains, self.mission, self.model
-        veh, act = model.vehicle, model.actuators
-        pos, vel, quat, rates = nav.position, nav.velocity, nav.quaternion, nav.body_rates
-        ops = ops_for(pos[1])
-        where = ops.where
-        capability = ms.guidance not in ("shaped", "paper")
-        if not capability:
-            st = self._advance_phase(st, pos, vel, ops)
-            st = self._references(st, ops)
-        else:
-            st = self._advance_phase_capability(st, pos, vel, ops)
-            st = self._references_capability(st, pos, ops)
-        phase = st.phase
-        horizontal = phase == HORIZONTAL
-        # z reference: capability mode moves it to z_d (st.z_ref, st.vz_ref); the paper's law steps to z_d
-        z_d = st.z_ref if capability else ms.lateral_target_m
-        vz_d = st.vz_ref if capability else 0.0
-        x_d = st.x_ref  # 0 during the ascent (vertical above the pad), then slewed to the target
-
-        # Base movement (40)-(42) for the reference velocity at the estimated mass.
-        trim = solve_trim(model, where(horizontal, st.vxd, 0.0), st.vyd, ops.maximum(pos[1], 0.0), st.mass_estimate,
-                          guess=st.trim, tol=1e-9, max_iter=4)
-        q_d = (0.0, 0.0, trim.q3, trim.q4)
-        qe = error_quaternion(q_d, quat)  # eq. (17)
-        flip = qe[3] < 0.0  # shortest rotation
-        qe = tuple(where(flip, -c, c) for c in qe)
-        a = rotation_local_to_body(*quat)  # a_ij of eq. (18)
-        p, q, r = rates
-        vx, vy, vz = vel
-        x, y, z = pos
-
-        # Linear-coordinate signals: eq. (20) ascending/descending, eq. (21) horizontal, saturated.
-        lim_v, lim_h = self.signal_limit_vertical, self.signal_limit_horizontal
-        u_x = where(horizontal, _limit(g.k9 * (vx - st.vxd), lim_h, ops),
-                    _limit(g.k8 * (x - x_d) + g.k9 * (vx - st.vx_ref), lim_v, ops))
-        u_y = where(horizontal, _limit(g.k10 * (y - st.y_ref) + g.k9 * (vy - st.vyd), lim_h, ops),
-                    _limit(g.k9 * (vy - st.vyd), lim_v, ops))
-        u_z = g.k8 * (z - z_d) + g.k9 * (vz - vz_d)
-        u_z = where(horizontal, _limit(u_z, lim_h, ops), _limit(u_z, lim_v, ops))
-        # Axial velocity signal, eq. (19).
-        u_u = g.k7 * ((vx - st.vxd) * a[0][0] + (vy - st.vyd) * a[0][1] + vz * a[0][2])
-        # Guidance signals, eq. (18).
-        u_l = -2.0 * g.k2 * qe[0] - g.k1 * p
-        u_m = -2.0 * g.k6 * qe[1] - g.k5 * q + u_x * a[2][0] + u_y * a[2][1] + u_z * a[2][2]
-        u_n = trim.gimbal_n_rad - 2.0 * g.k4 * qe[2] - g.k3 * r - u_x * a[1][0] - u_y * a[1][1] - u_z * a[1][2]
-        u_t = trim.throttle - u_u - u_x * a[0][0] - u_y * a[0][1] - u_z * a[0][2]
-
-        throttle_cmd = ops.clip(u_t, act.throttle_min, act.throttle_max)
-        throttle_out = u_t if act.throttle_lag_unclipped else throttle_cmd  # paper actuator: the raw u_T
-        gmax = act.gimbal_max_rad
-        gimbal_n_cmd = ops.clip(u_n, -gmax, gmax)
-        gimbal_m_cmd = ops.clip(u_m, -gmax, gmax)
-        # Mass estimate: integrate eq. (7) with the commanded throttle (the GNC's own model).
-        m_dry = veh.mass_dry_kg
-        mass_est = ops.maximum(m_dry, st.mass_estimate - veh.mass_flow_max_kgps * throttle_cmd * self.period_s)
-        st = st._replace(trim=trim, mass_estimate=mass_est, last_throttle=throttle_cmd)
-        out = GuidanceOutput(throttle_out, gimbal_n_cmd, gimbal_m_cmd, u_l, phase, st.vxd, st.vyd,
-                             trim.pitch_rad, trim.throttle, trim.gimbal_n_rad)
-        return st, out
+        pos = nav.position
+        gp = guidance_params(self)
+        if not (isinstance(pos[1], np.ndarray) and pos[1].ndim > 0) and gp.ndim == 1:
+            g = state_vector(st)
+            out = np.empty(N_GUIDANCE_OUT)
+            nav_v = np.array((*pos, *nav.velocity, *nav.quaternion, *nav.body_rates), dtype=float)
+            guidance_step_of(gp, model_params(self.model), g, nav_v, out)
+            o = out.tolist()
+            o[4] = int(o[4])
+            return state_of(g), GuidanceOutput(*o)
+        n = next(np.size(v) for v in (*pos, *nav.velocity, st.vxd, gp[:, 0] if gp.ndim == 2 else 0.0)
+                 if np.ndim(v) > 0)
+        g = _batch_state_matrix(st, n)
+        navs = np.empty((n, len(NAV_FIELDS)))
+        for i, v in enumerate((*pos, *nav.velocity, *nav.quaternion, *nav.body_rates)):
+            navs[:, i] = v
+        outs = np.empty((n, N_GUIDANCE_OUT))
+        guidance_step_members(_member_rows(gp, n), member_params(self.model, n), g, navs, outs)
+        c = outs.T
+        return _batch_state_of(g), GuidanceOutput(c[0], c[1], c[2], c[3], c[4].astype(np.int64), c[5], c[6], c[7],
+                                                  c[8], c[9])

@@ -40,7 +40,6 @@ from dataclasses import asdict, dataclass, field, replace
 from ltv_plant.aero import sphere_cd
 from ltv_plant.atmosphere import density_viscosity
 from ltv_plant.constants import G0
-from ltv_plant.ops import SCALAR
 
 from .guidance import ASCENT, BRAKING, DESCENT, HORIZONTAL, HORIZONTAL_LAG_S, TOUCHDOWN, Guidance, Phase
 
@@ -187,12 +186,7 @@ def plan_mission(guidance: Guidance, initial_position=(0.0, 0.1, 0.0), initial_v
     k7, k9, k10 = g_.k7, g_.k9, g_.k10
     while t < HORIZON_S:
         nav_pos, nav_vel = (x, y, 0.0), (vx, vy, 0.0)
-        if ms.guidance == "paper":
-            st = guidance._advance_phase(st, nav_pos, nav_vel, SCALAR)
-            st = guidance._references(st, SCALAR)
-        else:
-            st = guidance._advance_phase_capability(st, nav_pos, nav_vel, SCALAR)
-            st = guidance._references_capability(st, nav_pos, SCALAR)
+        st = guidance.advance_and_reference(st, nav_pos, nav_vel)
         ph = int(st.phase)
         if ph != last_phase:
             events.append(PhaseEvent(Phase(ph).name, t, y, x))

@@ -26,7 +26,7 @@ from .faults import PlantFaultInputs
 from .integrator import combine, stage
 from .jit import kernel
 from .ops import clip_kernel as clip
-from .quaternion import rotation_local_to_body
+from .quaternion import rotation_of
 from .vehicle import ActuatorParams, VehicleParams
 from .aero import sphere_cd
 from .atmosphere import density_viscosity
@@ -169,7 +169,7 @@ def mass_properties(p, mass):
             k * (p[P_C0] + s * (p[P_C1] - p[P_C0])))
 
 
-_rotation = kernel(rotation_local_to_body)  # A_I of eq. (3), compiled
+_rotation = rotation_of  # A_I of eq. (3), compiled
 
 
 @kernel

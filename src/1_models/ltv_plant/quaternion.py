@@ -10,6 +10,8 @@ import math
 
 import numpy as np
 
+from .jit import kernel
+
 
 def rotation_local_to_body(q1, q2, q3, q4):
     """A_I, eq. (3), as a 3x3 nested tuple (works on floats or arrays)."""
@@ -50,6 +52,12 @@ def error_quaternion(qd, q):
         q2d * q1 - q1d * q2 + q4d * q3 - q3d * q4,
         q1d * q1 + q2d * q2 + q3d * q3 + q4d * q4,
     )
+
+
+rotation_of = kernel(rotation_local_to_body)
+"""A_I of eq. (3), compiled (:mod:`ltv_plant.jit`), for the kernels of the plant and the guidance."""
+error_quaternion_of = kernel(error_quaternion)
+"""Eq. (17), compiled, for the guidance kernel."""
 
 
 def from_pitch(theta_rad):
