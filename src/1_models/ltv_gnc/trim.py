@@ -16,8 +16,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ltv_plant.dynamics import (IDX, N_STATE, P_GRAVITY, P_T0, U_GIMBAL_N, U_THROTTLE, PlantModel, loads_of, member_params,
-                                model_params,
+from ltv_plant.dynamics import (IDX, N_STATE, P_GRAVITY, P_T0, U_GIMBAL_N, U_THROTTLE, U_WIND_X, U_WIND_Y, U_WIND_Z,
+                                PlantModel, drag_factor, loads_with_drag, member_params, model_params,
                                 unfaulted_inputs)
 from ltv_plant.jit import kernel
 
@@ -36,17 +36,18 @@ class Trim(NamedTuple):
 
 
 @kernel
-def _residual_of(p, s, u, vx, vy, altitude, mass, q3, xt, yt):
+def _residual_of(p, s, u, k_drag, vx, vy, altitude, mass, q3, xt, yt):
     """Residual of eqs. (40)-(41) at unknowns (q3, X^T, Y^T): (ax, ay, N/C) of the plant's loads.
 
     ``s`` and ``u`` are the state and input vectors to fill (zeros but the entries set here, and
-    the wind in ``u``: :func:`_trim_vectors`)."""
+    the wind in ``u``: :func:`_trim_vectors`); ``k_drag`` the drag factor of the plant at this
+    altitude and air velocity (:func:`ltv_plant.dynamics.drag_factor`: the same for every unknown)."""
     throttle = math.sqrt(xt * xt + yt * yt) / p[P_T0]  # eq. (42)
     gimbal_n = -math.atan2(yt, xt)
     s[IDX_Y], s[IDX_VX], s[IDX_VY], s[IDX_Q3], s[IDX_Q4] = altitude, vx, vy, q3, math.sqrt(max(0.0, 1.0 - q3 * q3))
     s[IDX_MASS], s[IDX_THROTTLE], s[IDX_GIMBAL_N] = mass, throttle, gimbal_n
     u[U_THROTTLE], u[U_GIMBAL_N] = throttle, gimbal_n
-    ld = loads_of(s, u, p)
+    ld = loads_with_drag(s, u, p, k_drag)
     return ld[12], ld[13], ld[8] / ld[17]
 
 
@@ -61,7 +62,8 @@ def residual(model: PlantModel, vx, vy, altitude, mass, unknowns, wind=(0.0, 0.0
     q3, xt, yt = (float(v) for v in unknowns)
     p = model_params(model)
     s, u = _trim_vectors(p, *map(float, wind))
-    return np.array(_residual_of(p, s, u, float(vx), float(vy), float(altitude), float(mass), q3, xt, yt))
+    k_drag = drag_factor(p, float(altitude), float(vx) - u[U_WIND_X], float(vy) - u[U_WIND_Y], 0.0 - u[U_WIND_Z])
+    return np.array(_residual_of(p, s, u, k_drag, float(vx), float(vy), float(altitude), float(mass), q3, xt, yt))
 
 
 @kernel
@@ -100,15 +102,16 @@ def solve_trim_of(p, vx, vy, altitude, mass, has_guess, guess_q3, guess_throttle
     iterations = max_iter
     jac = np.empty((3, 3))
     s, u = _trim_vectors(p, 0.0, 0.0, 0.0)
+    k_drag = drag_factor(p, altitude, vx - 0.0, vy - 0.0, 0.0 - 0.0)  # as loads_of forms the air velocity
     for it in range(1, max_iter + 1):
-        f0, f1, f2 = _residual_of(p, s, u, vx, vy, altitude, mass, z[0], z[1], z[2])
+        f0, f1, f2 = _residual_of(p, s, u, k_drag, vx, vy, altitude, mass, z[0], z[1], z[2])
         if max(max(abs(f0), abs(f1)), abs(f2)) < tol:
             iterations = it
             done = True
             break
         for j in range(3):
             dz = FD_SCALE[j] * max(1.0, abs(z[j]))
-            g0, g1, g2 = _residual_of(p, s, u, vx, vy, altitude, mass, z[0] + dz if j == 0 else z[0],
+            g0, g1, g2 = _residual_of(p, s, u, k_drag, vx, vy, altitude, mass, z[0] + dz if j == 0 else z[0],
                                       z[1] + dz if j == 1 else z[1], z[2] + dz if j == 2 else z[2])
             jac[0, j], jac[1, j], jac[2, j] = (g0 - f0) / dz, (g1 - f1) / dz, (g2 - f2) / dz
         s0, s1, s2 = _solve3(jac[0, 0], jac[1, 0], jac[2, 0], jac[0, 1], jac[1, 1], jac[2, 1],

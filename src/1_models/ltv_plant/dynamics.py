@@ -173,13 +173,32 @@ _rotation = rotation_of  # A_I of eq. (3), compiled
 
 
 @kernel
+def drag_factor(p, y, wx, wy, wz):
+    """k = S rho V Cd / 2 of eqs. (22)-(23) (X^A = -k u) at altitude ``y`` for the air-relative
+    velocity (wx, wy, wz) (local frame); 0 without aerodynamics.  It depends on neither the attitude
+    nor the thrust, so the trim (:mod:`ltv_gnc.trim`) computes it once per solve."""
+    if p[P_AERO] == 0.0:
+        return 0.0
+    rho, mu = density_viscosity(y)
+    speed = math.sqrt(wx * wx + wy * wy + wz * wz)
+    cd = p[P_CD_SCALE] * sphere_cd(rho * speed * p[P_DIAMETER] / mu)
+    return 0.5 * rho * p[P_AREA] * cd * speed
+
+
+@kernel
 def loads_of(s, u, p):
     """Forces and moments of eqs. (22)-(28), (35) and the acceleration of eq. (4) at state ``s``.
 
     Returns the flat tuple (X^A, Y^A, Z^A, X^T, Y^T, Z^T, L, M, N, fx, fy, fz, ax, ay, az, A, B, C,
     burning, thrust): aerodynamic and thrust forces (body), moments, specific force (F + T)/m
     (body), the local acceleration dV/dt, the inertias, 1.0 while propellant remains, the thrust."""
-    y, vx, vy, vz = s[1], s[3], s[4], s[5]
+    return loads_with_drag(s, u, p, drag_factor(p, s[1], s[3] - u[U_WIND_X], s[4] - u[U_WIND_Y], s[5] - u[U_WIND_Z]))
+
+
+@kernel
+def loads_with_drag(s, u, p, k_drag):
+    """:func:`loads_of` with the drag factor ``k_drag`` (:func:`drag_factor`) given."""
+    vx, vy, vz = s[3], s[4], s[5]
     mass, d_t, d_n, d_m = s[13], s[14], s[15], s[16]
     a_i = _rotation(s[6], s[7], s[8], s[9])  # eq. (3); B_I = A_I^T, eq. (5)
     xcm, inertia_a, inertia_b, inertia_c = mass_properties(p, mass)
@@ -190,11 +209,7 @@ def loads_of(s, u, p):
     vb = a_i[1][0] * wx + a_i[1][1] * wy + a_i[1][2] * wz
     wb = a_i[2][0] * wx + a_i[2][1] * wy + a_i[2][2] * wz
     if p[P_AERO] != 0.0:
-        rho, mu = density_viscosity(y)
-        speed = math.sqrt(wx * wx + wy * wy + wz * wz)
-        cd = p[P_CD_SCALE] * sphere_cd(rho * speed * p[P_DIAMETER] / mu)
-        k_drag = 0.5 * rho * p[P_AREA] * cd * speed  # S rho V/2 Cd: X^A = -k u, eq. (22)-(23)
-        xa, ya, za = -k_drag * ub, -k_drag * vb, -k_drag * wb
+        xa, ya, za = -k_drag * ub, -k_drag * vb, -k_drag * wb  # eqs. (22)-(23)
     else:
         xa = ya = za = 0.0 * ub
     ma = -p[P_FOCUS] * za  # eq. (24)
