@@ -26,8 +26,8 @@ from typing import NamedTuple
 import numpy as np
 
 from ltv_plant.constants import G0
-from ltv_plant.ops import ops_for
-from ltv_plant.quaternion import rotation_body_to_local
+from ltv_plant.jit import kernel
+from ltv_plant.quaternion import rotation_of
 
 
 class NavState(NamedTuple):
@@ -79,49 +79,31 @@ class Navigator:
         return NavState((0.0, 0.0, 0.0), tuple(self.initial_velocity), (0.0, 0.0, 0.0), False)
 
     def step(self, t, state: NavState, readings, rng=None) -> tuple[NavState, NavEstimate]:
-        """One filter update.  Works on floats and, for the batch engine, on (N,) arrays
-        (``initialised`` then an (N,) bool array): the same arithmetic in the same order."""
-        pm = readings.position_m
-        q = readings.quaternion
-        f = readings.specific_force_mps2
-        b = rotation_body_to_local(*q)
-        acc = (
-            b[0][0] * f[0] + b[0][1] * f[1] + b[0][2] * f[2],
-            b[1][0] * f[0] + b[1][1] * f[1] + b[1][2] * f[2] - self.gravity_mps2,
-            b[2][0] * f[0] + b[2][1] * f[1] + b[2][2] * f[2],
-        )
-        if pm is None:  # no position this tick (a dropout): predict with the IMU only, no update
-            return self._predict_only(state, acc, q, readings)
-        ops = ops_for(pm[0])
-        if not ops.is_batch and not state.initialised:
-            pos, vel = tuple(pm), state.velocity
-        else:
-            t_ = self.period_s
-            lp, lv = self.gain
-            pos, vel = [], []
-            for i in range(3):
-                pp = state.position[i] + state.velocity[i] * t_ + 0.5 * state.accel[i] * t_ * t_
-                vp = state.velocity[i] + state.accel[i] * t_
-                innov = pm[i] - pp
-                pos.append(pp + lp * innov)
-                vel.append(vp + lv * innov)
-            if ops.is_batch:  # members not yet initialised take the measurement, as the scalar branch
-                init = state.initialised
-                pos = [ops.where(init, a, m) for a, m in zip(pos, pm)]
-                vel = [ops.where(init, a, v) for a, v in zip(vel, state.velocity)]
-            pos, vel = tuple(pos), tuple(vel)
-        initialised = True if not ops.is_batch else np.ones(pm[0].shape, dtype=bool)
-        new = NavState(pos, vel, acc, initialised)
-        return new, NavEstimate(pos, vel, tuple(q), tuple(readings.body_rates_radps))
-
-    def _predict_only(self, state: NavState, acc, q, readings) -> tuple[NavState, NavEstimate]:
-        """The filter's predict step alone (position message missing: docs/interface.md, faults)."""
-        t_ = self.period_s
-        pos = tuple(state.position[i] + state.velocity[i] * t_ + 0.5 * state.accel[i] * t_ * t_ for i in range(3))
-        vel = tuple(state.velocity[i] + state.accel[i] * t_ for i in range(3))
-        if not state.initialised:  # nothing to predict from yet: hold the start values
-            pos, vel = state.position, state.velocity
-        new = NavState(pos, vel, acc, state.initialised)
+        """One filter update (:func:`navigation_step_of`).  Works on floats and, for the batch engine,
+        on (N,) arrays (``initialised`` then an (N,) bool array): each member runs the kernel of a
+        single run (:func:`navigation_step_members`)."""
+        pm, q, f = readings.position_m, readings.quaternion, readings.specific_force_mps2
+        lp, lv = self.gain
+        params = (lp, lv, self.period_s, self.gravity_mps2)
+        if not (isinstance(q[0], np.ndarray) and q[0].ndim > 0):
+            nv = np.array((*state.position, *state.velocity, *state.accel, 1.0 if state.initialised else 0.0))
+            meas = np.array((*q, *f, *(pm if pm is not None else (0.0, 0.0, 0.0))), dtype=float)
+            navigation_step_of(params, nv, meas, pm is not None)
+            v = nv.tolist()
+            pos, vel = tuple(v[0:3]), tuple(v[3:6])
+            new = NavState(pos, vel, tuple(v[6:9]), v[9] != 0.0)
+            return new, NavEstimate(pos, vel, tuple(q), tuple(readings.body_rates_radps))
+        n = q[0].shape[0]
+        nv = np.empty((n, N_NAV_STATE))
+        for i, c in enumerate((*state.position, *state.velocity, *state.accel, state.initialised)):
+            nv[:, i] = c
+        meas = np.zeros((n, 10))
+        for i, c in enumerate((*q, *f, *(pm if pm is not None else ()))):
+            meas[:, i] = c
+        navigation_step_members(params, nv, meas, pm is not None)
+        c = nv.T
+        pos, vel = (c[0], c[1], c[2]), (c[3], c[4], c[5])
+        new = NavState(pos, vel, (c[6], c[7], c[8]), c[9] != 0.0)
         return new, NavEstimate(pos, vel, tuple(q), tuple(readings.body_rates_radps))
 
     def initial_batch_state(self, members: int) -> NavState:
@@ -129,3 +111,46 @@ class Navigator:
         z = np.zeros(members)
         return NavState((z, z.copy(), z.copy()), tuple(np.full(members, float(v)) for v in self.initial_velocity),
                         (z.copy(), z.copy(), z.copy()), np.zeros(members, dtype=bool))
+
+
+NAV_STATE_FIELDS = ("x", "y", "z", "vx", "vy", "vz", "ax", "ay", "az", "initialised")
+"""The filter state as a vector (:class:`NavState`; ``initialised`` 0/1)."""
+N_NAV_STATE = len(NAV_STATE_FIELDS)
+
+
+@kernel
+def navigation_step_of(params, nv, meas, has_position):
+    """One filter update of the state vector ``nv`` (``NAV_STATE_FIELDS``), in place.
+
+    ``params`` = (L_p, L_v, T, g); ``meas`` = (q1..q4, f_x, f_y, f_z, then the measured position when
+    ``has_position``).  The local acceleration a = B_I(q) f + g of eq. (4) (B_I = A_I^T, eq. (5))
+    predicts the next interval; without a position (a dropout) the predict step runs alone, and
+    before the first position the state holds its start values."""
+    lp, lv, t_, g = params
+    a = rotation_of(meas[0], meas[1], meas[2], meas[3])  # A_I; B_I[i][j] = A_I[j][i]
+    f0, f1, f2 = meas[4], meas[5], meas[6]
+    acc0 = a[0][0] * f0 + a[1][0] * f1 + a[2][0] * f2
+    acc1 = a[0][1] * f0 + a[1][1] * f1 + a[2][1] * f2 - g
+    acc2 = a[0][2] * f0 + a[1][2] * f1 + a[2][2] * f2
+    initialised = nv[9] != 0.0
+    if has_position and not initialised:  # the first position: taken as it is
+        nv[0], nv[1], nv[2] = meas[7], meas[8], meas[9]
+    elif initialised:
+        for i in range(3):
+            pp = nv[i] + nv[3 + i] * t_ + 0.5 * nv[6 + i] * t_ * t_
+            vp = nv[3 + i] + nv[6 + i] * t_
+            if has_position:
+                innov = meas[7 + i] - pp
+                nv[i], nv[3 + i] = pp + lp * innov, vp + lv * innov
+            else:
+                nv[i], nv[3 + i] = pp, vp
+    nv[6], nv[7], nv[8] = acc0, acc1, acc2
+    if has_position:
+        nv[9] = 1.0
+
+
+@kernel
+def navigation_step_members(params, nvs, meas, has_position):
+    """:func:`navigation_step_of` for every member (row)."""
+    for j in range(nvs.shape[0]):
+        navigation_step_of(params, nvs[j], meas[j], has_position)
