@@ -520,8 +520,15 @@ def guidance_params(guidance: "Guidance") -> np.ndarray:
     return gp
 
 
-def _member_rows(vector: np.ndarray, n: int) -> np.ndarray:
-    return vector if vector.ndim == 2 else np.ascontiguousarray(np.broadcast_to(vector, (n, vector.size)))
+def guidance_member_params(guidance: "Guidance", n: int) -> np.ndarray:
+    """The parameters of ``n`` members, one row each (``n``, N_GP), C-contiguous.  Cached on the block."""
+    cached = guidance.__dict__.get("_member_params")
+    if cached is not None and cached.shape[0] == n:
+        return cached
+    gp = guidance_params(guidance)
+    rows = gp if gp.ndim == 2 else np.ascontiguousarray(np.broadcast_to(gp, (n, gp.size)))
+    object.__setattr__(guidance, "_member_params", rows)
+    return rows
 
 
 def state_vector(st: GuidanceState) -> np.ndarray:
@@ -650,7 +657,7 @@ class Guidance:
         for i, v in enumerate((*pos, *nav.velocity, *nav.quaternion, *nav.body_rates)):
             navs[:, i] = v
         outs = np.empty((n, N_GUIDANCE_OUT))
-        guidance_step_members(_member_rows(gp, n), member_params(self.model, n), g, navs, outs)
+        guidance_step_members(guidance_member_params(self, n), member_params(self.model, n), g, navs, outs)
         c = outs.T
         return _batch_state_of(g), GuidanceOutput(c[0], c[1], c[2], c[3], c[4].astype(np.int64), c[5], c[6], c[7],
                                                   c[8], c[9])
