@@ -16,7 +16,6 @@ import signal
 import stat
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -238,11 +237,12 @@ def test_ctrl_c_says_interrupted_with_the_time(tmp_path):
     out = tmp_path / "r"
     proc = subprocess.Popen([*LTV, "run", "scenarios/case2.yaml", "--engine", "inprocess", "--out", str(out)],
                             cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    first = proc.stderr.readline()  # the plan's verdict, then the first progress line: the flight is under way
-    while first.startswith("plan"):
-        first = proc.stderr.readline()
-    assert "t=" in first, first
-    time.sleep(0.3)
+    # the plan's verdict, then a progress line every 10 s of flight: SIGINT at once after the one of t = 10 s
+    # (case 2 flies ~240 s more: half a second at ~500x real time; a fixed sleep could outlast the flight)
+    line = proc.stderr.readline()
+    while line and not re.search(r"t=\s*([1-9]\d*\.\d+) s", line):
+        line = proc.stderr.readline()
+    assert "t=" in line, line
     proc.send_signal(signal.SIGINT)
     stdout, stderr = proc.communicate(timeout=120)
     assert proc.returncode == 130, stdout + stderr
