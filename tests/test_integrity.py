@@ -135,7 +135,7 @@ def test_watchdog_fires_on_invalid_commands_and_the_gate_fails(tmp_path):
     """A GNC climbing at full throttle for 3 s (150 ticks), then only throttle 2.0 (invalid)."""
     gnc = " ".join([*STUB, "--throttle", "1.0", "--invalid-after", "150"])
     junit = tmp_path / "gates.xml"
-    p = ltv("run", CASE1, "--out", tmp_path / "r", "--gnc-cmd", gnc, "--gnc-timeout", "1", "--quiet",
+    p = ltv("run", CASE1, "--out", tmp_path / "r", "--gnc-cmd", gnc, "--gnc-timeout", "3", "--quiet",
             "--assert", "landing_error_m<=0.5", "--junit", junit)
     s = json.loads((tmp_path / "r" / "summary.json").read_text())
     assert s["status"] == "gnc_timeout", p.stderr

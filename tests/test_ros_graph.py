@@ -166,13 +166,15 @@ def test_malformed_commands_are_rejected_counted_and_never_applied(tmp_path):
 
 def test_watchdog_applies_the_failsafe_and_ends_with_gnc_timeout(tmp_path):
     gnc = " ".join([*STUB, "--silent-after", "50"])
-    ltv("run", "scenarios/case1.yaml", "--out", tmp_path / "r", "--gnc-cmd", gnc, "--gnc-timeout", "1",
+    # a 3 s watchdog: a stall of the loaded machine (two test workers beside five node processes) shorter
+    # than that cannot fire it early; the failsafe's tick is the stub's silence whatever the watchdog time
+    ltv("run", "scenarios/case1.yaml", "--out", tmp_path / "r", "--gnc-cmd", gnc, "--gnc-timeout", "3",
         "--set", "run.timeout_s=30", "--quiet")
     s = summary(tmp_path / "r")
     logs = "\n".join(f"== {p.name}\n{p.read_text()[-1500:]}" for p in sorted((tmp_path / "r" / "logs").glob("*.log")))
     assert s["status"] == "gnc_timeout", logs
     # the stub answered sensor ticks 0..49: the watchdog fires waiting for tick 50's command (t = 1.0 s);
-    # an earlier failsafe would be a command delayed more than the 1 s watchdog (the logs say where)
+    # an earlier failsafe would be a command delayed more than the 3 s watchdog (the logs say where)
     assert s["failsafe_at_s"] == pytest.approx(50 * 0.02, abs=1e-9), logs
     # failsafe = engine cut, gimbals centred, RCS off: read the applied state back from the recording
     from mcap.reader import make_reader

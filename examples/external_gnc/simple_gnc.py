@@ -159,9 +159,11 @@ class SimpleGnc(Node):
         self.h_target = float(mission["altitude_m"])
         self.v_cruise = float(mission["speed_mps"])
 
+        # the ready writer before the command writer (docs/interface.md): the plant then knows, when it
+        # sees the command writer, that this GNC will announce itself
+        self.pub_ready = self.create_publisher(String, TOPIC_READY, READY_QOS)
         self.pub_cmd = self.create_publisher(Float64MultiArray, TOPIC_COMMAND, QOS)
         self.pub_status = self.create_publisher(Float64MultiArray, TOPIC_STATUS, QOS)
-        self.pub_ready = self.create_publisher(String, TOPIC_READY, READY_QOS)
         self.sub_end = self.create_subscription(String, TOPIC_END, self.on_end, END_QOS)
         self.ended = None            # the end-of-run reason, once received
         self.sub_imu = self.create_subscription(Imu, TOPIC_IMU, self.on_imu, QOS)

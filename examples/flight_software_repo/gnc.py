@@ -72,9 +72,9 @@ class FlightSoftware(Node):
         self.plant_hz = float(rates.get("plant_hz", 50.0))
         self.every = max(1, int(round(self.plant_hz / float(rates.get("gnc_hz", 50.0)))))
         self.controller = Controller(scenario)
+        self.ready_pub = self.create_publisher(String, "/ltv/sync/ready", READY_QOS)  # first: docs/interface.md
         self.cmd_pub = self.create_publisher(Float64MultiArray, "/ltv/gnc/command", QOS)
         self.status_pub = self.create_publisher(Float64MultiArray, "/ltv/gnc/status", QOS)
-        self.ready_pub = self.create_publisher(String, "/ltv/sync/ready", READY_QOS)
         self.imu_sub = self.create_subscription(Imu, "/ltv/sensors/imu", self.on_imu, QOS)
         self.pose_sub = self.create_subscription(PoseStamped, "/ltv/sensors/pose", self.on_pose, QOS)
         self.end_sub = self.create_subscription(String, "/ltv/sync/end", self.on_end, END_QOS)

@@ -235,15 +235,17 @@ int main(int argc, char **argv) {
   rcl_subscription_t sub_end = rcl_get_zero_initialized_subscription();
   rcl_publisher_options_t popts = rcl_publisher_get_default_options();
   rcl_subscription_options_t sopts = rcl_subscription_get_default_options();
+  rcl_ret_t rc = RCL_RET_OK;
+  /* the ready writer first: discovery announces a node's endpoints in order, so the plant knows this
+   * GNC will announce itself by the time it sees the command writer (docs/interface.md) */
+  popts.qos = qos_keep_last(10, false);                 /* /ltv/sync/ready */
+  rc |= rcl_publisher_init(&pub_ready, &node, ts_string, TOPIC_READY, &popts);
   popts.qos = qos_contract();
   sopts.qos = qos_contract();
-  rcl_ret_t rc = RCL_RET_OK;
   rc |= rcl_publisher_init(&pub_cmd, &node, ts_array, TOPIC_COMMAND, &popts);
   rc |= rcl_publisher_init(&pub_status, &node, ts_array, TOPIC_STATUS, &popts);
   rc |= rcl_subscription_init(&sub_imu, &node, ts_imu, TOPIC_IMU, &sopts);
   rc |= rcl_subscription_init(&sub_pose, &node, ts_pose, TOPIC_POSE, &sopts);
-  popts.qos = qos_keep_last(10, false);                 /* /ltv/sync/ready */
-  rc |= rcl_publisher_init(&pub_ready, &node, ts_string, TOPIC_READY, &popts);
   sopts.qos = qos_keep_last(1, true);                   /* /ltv/sync/end: transient local */
   rc |= rcl_subscription_init(&sub_end, &node, ts_string, TOPIC_END, &sopts);
   if (rc != RCL_RET_OK) {

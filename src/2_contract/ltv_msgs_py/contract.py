@@ -252,6 +252,10 @@ QOS_LOCKSTEP = QosSpec()
 """Every contract topic: reliable, volatile, keep-all -- nothing is dropped, so lockstep runs repeat exactly."""
 QOS_READY = QosSpec("reliable", "volatile", "keep_last", 10)
 """/ltv/sync/ready: repeated every READY_PERIOD_S until the flight starts, so volatile is enough."""
+QOS_READY_COUNTING = QosSpec("reliable", "volatile", "keep_last", 1000)
+"""The plant's reader of /ltv/sync/ready (compatible with QOS_READY: the depth is the reader's own): it
+counts every announcement, and may not read for a few seconds between the handshake and the first tick,
+while the GNC still announces every READY_PERIOD_S."""
 READY_PERIOD_S = 0.2
 QOS_END = QosSpec("reliable", "transient_local", "keep_last", 1)
 """/ltv/sync/end: published once; transient local, so a GNC that subscribes late still receives it."""
@@ -270,6 +274,10 @@ STAMP_TOLERANCE_S = 1e-6
 message is rejected."""
 EXTERNAL_GRACE_S = 1.0
 """A GNC that never announces itself is accepted this long after its endpoints appear in the graph."""
+GNC_READER_WAIT_S = 3.0
+"""With an external GNC, the sensors node holds its first message at most this long, until its IMU or
+pose writer is matched with the GNC's reader (DDS discovery is not symmetric); the plant's watchdog
+gives the first tick this much more time."""
 QOS_CLOCK = QosSpec("best_effort", "volatile", "keep_last", 1)
 """The subscriber side of /clock as rclpy's time source creates it (the publisher is reliable, compatible)."""
 

@@ -51,13 +51,15 @@ the LTV SIL graph.  It is generated from `src/2_contract/ltv_msgs_py/contract.py
    sensor message arrives.  The plant starts the flight only when every node
    has announced itself, and the sensors node holds its first message until
    its IMU or pose writer is matched with your reader too (DDS discovery is
-   not symmetric; at most 3 s), so no first message is lost to late
+   not symmetric; at most {reader_wait:g} s), so no first message is lost to late
    discovery.  (A
    GNC that does not announce itself, and has no writer on `{ready}`, is
    accepted {grace:g} s after its command publisher and sensor subscriptions
    appear in the ROS graph; the first messages may then be lost.  One that has
    a writer on `{ready}` is waited for until it announces, however long its
-   own discovery takes, up to the start-up time, `--gnc-wait`.)  The announcements are recorded in `run.mcap`,
+   own discovery takes, up to the start-up time, `--gnc-wait`: create that
+   writer before your command publisher, since discovery announces a node's
+   writers in the order they are created.)  The announcements are recorded in `run.mcap`,
    the plant counts what it received per role (`ready_received` in
    `node-plant.json`) and `summary.json` says how the GNC joined
    (`handshake.gnc`: `announced`, `grace` or `builtin`).
@@ -71,7 +73,8 @@ the LTV SIL graph.  It is generated from `src/2_contract/ltv_msgs_py/contract.py
 In **lockstep** mode (the default) the plant advances only when the command
 of the tick has arrived, so a GNC may take as long as it needs per tick; if no
 valid command arrives within the watchdog time (`--gnc-timeout`, default 5 s
-of wall time) the plant applies its failsafe (engine cut, gimbals centred, RCS
+of wall time; with an external GNC the first tick gets {reader_wait:g} s more, the
+sensors' hold above) the plant applies its failsafe (engine cut, gimbals centred, RCS
 off) and the run ends with status `gnc_timeout`.
 
 In **real time** mode (`--mode realtime`) the plant steps one tick per period
@@ -265,7 +268,7 @@ def render() -> str:
     t = contract.TOPIC
     out = [HEADER.format(imu=t["imu"].name, pose=t["pose"].name, command=t["command"].name,
                          status=t["status"].name, n_cmd=len(t["command"].subscribers), ready=t["ready"].name,
-                         faults=t["faults"].name, ready_period=contract.READY_PERIOD_S, grace=contract.EXTERNAL_GRACE_S,
+                         faults=t["faults"].name, ready_period=contract.READY_PERIOD_S, grace=contract.EXTERNAL_GRACE_S, reader_wait=contract.GNC_READER_WAIT_S,
                          n_ready=len(t["ready"].subscribers), end=t["end"].name, end_grace=contract.END_GRACE_S,
                          tol=f"{contract.STAMP_TOLERANCE_S:g}",
                          local=contract.FRAME_LOCAL, body=contract.FRAME_BODY)]

@@ -100,7 +100,7 @@ class PlantNode(LtvNode):
         self.ready_received: dict[str, int] = {}  # announcements received, per role
         self.handshake: dict[str, str] = {}  # role -> 'announced' / 'grace' (an external GNC that did not announce)
         self.create_subscription(topic_class("ready"), contract.TOPIC["ready"].name, self.on_ready,
-                                 qos_profile(contract.QOS_READY))
+                                 qos_profile(contract.QOS_READY_COUNTING))
         # the end-of-run message (transient local: a GNC that subscribes late still gets it)
         self.end_pub = self.create_publisher(topic_class("end"), contract.TOPIC["end"].name,
                                              qos_profile(contract.QOS_END))
@@ -390,16 +390,21 @@ class PlantNode(LtvNode):
         self.wait_for_late_readers()
         self.awaiting = set(self.due())
         self.publish_tick()
+        # the first tick's sensor message may be held by the sensors node until its writer matches an
+        # external GNC's reader (contract.GNC_READER_WAIT_S): the watchdog does not count that hold
+        first_budget = self.gnc_timeout_s + (contract.GNC_READER_WAIT_S if self.gnc_kind != "builtin" else 0.0)
+        k_first = self.k
         while not stop["flag"]:
             need = self.due()
             t_wait = time.monotonic()
+            budget = first_budget if self.k == k_first else self.gnc_timeout_s
             while not stop["flag"] and not all(self.k in self.inbox[key] for key in need):
                 executor.spin_once(timeout_sec=0.05)
                 if self.monitor():
                     return
                 waited = time.monotonic() - t_wait
                 missing = [key for key in need if self.k not in self.inbox[key]]
-                if "command" in missing and self.failsafe_at is None and waited > self.gnc_timeout_s:
+                if "command" in missing and self.failsafe_at is None and waited > budget:
                     self.trigger_failsafe()
                     need = self.due()
                     self.awaiting = set(need)

@@ -56,8 +56,9 @@ class SensorsNode(LtvNode):
         if self.schedule:
             self.subscription("faults", self.on_faults, raw=True)
 
-    GNC_READER_WAIT_S = 3.0
-    """How long the first sensor tick waits for an external GNC's reader (below the 5 s watchdog)."""
+    GNC_READER_WAIT_S = contract.GNC_READER_WAIT_S
+    """How long the first sensor tick waits for an external GNC's reader (the plant's watchdog gives
+    the first tick this much more time)."""
 
     def wait_for_late_readers(self, timeout_s: float = 5.0) -> None:
         """Before the first sensor message: with an external GNC, also wait until our IMU or pose
