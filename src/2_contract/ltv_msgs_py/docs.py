@@ -87,7 +87,8 @@ built-in GNC answers each complete sensor tick once.  What real time costs is
 counted, not hidden: `realtime` in `summary.json` (also printed at the end of
 the run) gives the plant ticks, the plant timer periods that ran late
 (> 1.5 periods), the sensor ticks skipped (a truth stamp that never reached
-the sensors node) and repeated (0 by construction), and the GNC ticks on
+the sensors node, or reached it only after the plant had stopped) and
+repeated (0 by construction), and the GNC ticks on
 which the plant stepped without the command of that tick (it used an older
 one) -- a slow GNC shows there.
 

@@ -47,6 +47,7 @@ class SensorsNode(LtvNode):
         self.subscription("truth", self.on_truth, raw=True)
         self.last_k: int | None = None
         self.published = self.skipped = self.repeated = 0  # sensor ticks
+        self.draining = False  # real time, at the stop: truth still queued is counted, not answered
         # faults (ltv_plant.faults): the plant's faults message of the tick says which act
         self.schedule = self.system.faults
         self.sensor_state = self.sensors.initial_state()
@@ -81,6 +82,24 @@ class SensorsNode(LtvNode):
                 time.sleep(0.002)
         super().wait_for_late_readers(timeout_s)
 
+    def run(self, executor, stop) -> None:
+        super().run(executor, stop)
+        if self.mode != LOCKSTEP and self.failure is None:
+            self.count_unanswered(executor)
+
+    def count_unanswered(self, executor, limit_s: float = 1.0) -> None:
+        """Real time, at the stop (the plant has stopped first, docs/interface.md): the truth messages
+        delivered but not yet read are sensor ticks that will never be answered.  Read them without
+        publishing and count them as skipped, so that published + skipped covers every tick the plant
+        stepped however far behind this node was when it was stopped."""
+        self.draining = True
+        deadline = time.monotonic() + limit_s
+        while time.monotonic() < deadline:
+            before = self.callbacks
+            executor.spin_once(timeout_sec=0.0)
+            if self.callbacks == before:
+                break
+
     def on_truth(self, raw: bytes) -> None:
         try:
             values = read_array_bytes(TRUTH, raw)
@@ -111,6 +130,9 @@ class SensorsNode(LtvNode):
             if self.schedule and self.mode == LOCKSTEP:  # wait for the tick's faults message too
                 self.truth_box[k] = values
                 self.drain(k)
+                return
+            if self.draining:
+                self.skipped += 1  # delivered before the stop, read after it: never answered
                 return
             self.sample(values)
             self.published += 1
