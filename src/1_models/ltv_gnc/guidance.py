@@ -290,25 +290,42 @@ def _advance_phase_capability(gp, g, x, y, vx):
     prof = braking_profile(gp, y, g[G_VYD], a_up, tau)
     go_d = phase == DESCENT and prof > -gp[GP_SPEED] and r <= prof
     go_b = phase == BRAKING and y <= gp[GP_TOUCHDOWN_ALT]
+    _switch_phase(gp, g, x, vx, lead_a, stopping, go_a, go_h, go_d, go_b)
+
+
+@kernel
+def _switch_phase(gp, g, x, vx, lead_a, stopping, go_a, go_h, go_d, go_b):
+    """The phase manager's decisions (the conditions of the old phase) applied to ``g``: the altitude
+    reference at the end of the ascent, the x reference where the horizontal flight settled, the stop
+    flag, the new phase."""
     if go_a:
         g[G_Y_REF] = gp[GP_ALTITUDE] - lead_a
     if go_h:
         g[G_X_REF], g[G_VX_REF] = x, vx
     g[G_STOPPING] = 1.0 if stopping else 0.0
-    g[G_PHASE] = _next_phase(gp, phase, go_a, go_h, go_d, go_b)
+    if go_a:
+        g[G_PHASE] = HORIZONTAL if gp[GP_HORIZONTAL] != 0.0 else DESCENT
+    elif go_h:
+        g[G_PHASE] = DESCENT
+    elif go_d:
+        g[G_PHASE] = BRAKING
+    elif go_b:
+        g[G_PHASE] = TOUCHDOWN
 
 
 @kernel
-def _next_phase(gp, phase, go_a, go_h, go_d, go_b):
-    if go_a:
-        return HORIZONTAL if gp[GP_HORIZONTAL] != 0.0 else DESCENT
-    if go_h:
-        return DESCENT
-    if go_d:
-        return BRAKING
-    if go_b:
-        return TOUCHDOWN
-    return phase
+def _phase_targets(gp, g, phase, descent_vy, braking_vy):
+    """The phase's velocity targets (V_xd, V_yd): +V up, (V or 0 once stopping, 0) in the horizontal
+    flight, the mode's descent and braking targets, -V_y4 on the ground."""
+    if phase == HORIZONTAL:
+        return (0.0 if g[G_STOPPING] != 0.0 else gp[GP_SPEED]), 0.0
+    if phase == ASCENT:
+        return 0.0, gp[GP_SPEED]
+    if phase == DESCENT:
+        return 0.0, descent_vy
+    if phase == BRAKING:
+        return 0.0, braking_vy
+    return 0.0, -gp[GP_BRAKING_SPEED]
 
 
 @kernel
@@ -318,21 +335,12 @@ def _references_capability(gp, g, y):
     phase = g[G_PHASE]
     t = gp[GP_PERIOD]
     a_up, a_dn, a_h = ramp_limits(gp, g[G_MASS])
-    in_h = phase == HORIZONTAL
-    vx_t = (0.0 if g[G_STOPPING] != 0.0 else gp[GP_SPEED]) if in_h else 0.0
     tau = gp[GP_TAU]
     r = g[G_VYD_PLAN]
     prof = braking_profile(gp, y, g[G_VYD], a_up, tau)
     if phase == BRAKING:
         prof = _max(prof, r)  # braking never speeds the descent up
-    if phase == ASCENT:
-        vy_t = gp[GP_SPEED]
-    elif in_h:
-        vy_t = 0.0
-    elif phase == TOUCHDOWN:
-        vy_t = -gp[GP_BRAKING_SPEED]
-    else:
-        vy_t = prof
+    vx_t, vy_t = _phase_targets(gp, g, phase, prof, prof)
     r_new = clip_kernel(vy_t, r - a_dn * t, r + a_up * t)
     # Throttle-lag filter: V_yd follows the plan with the engine's time constant, so the reference's
     # acceleration changes no faster than the thrust can (no jerk the actuator cannot follow).
@@ -341,12 +349,7 @@ def _references_capability(gp, g, y):
     vyd = vyd_old + alpha * (r_new - vyd_old)
     if abs(r_new - vyd) < 1e-9:
         vyd = r_new  # settled: exactly the plan (steady phases)
-    if phase >= DESCENT:  # DESCENT, BRAKING, TOUCHDOWN: the x reference slews to the target
-        target_x = gp[GP_DISTANCE] if gp[GP_HORIZONTAL] != 0.0 else 0.0
-        g[G_X_REF], g[G_VX_REF] = _move_reference(g[G_X_REF], g[G_VX_REF], target_x, gp[GP_POS_SPEED],
-                                                  gp[GP_POS_ACCEL], t)
-    if in_h:
-        g[G_Y_REF] = g[G_Y_REF] + 0.5 * (vyd_old + vyd) * t
+    _position_references(gp, g, phase, vyd_old, vyd, t)
     # The lateral target z_d: the z reference moves from the pad at the position reference's speed and
     # acceleration from lift-off on (a raw z_d step in (20) would tilt the vehicle off the pad); the
     # planner refuses a mission too short for it (ltv_gnc.planner.lateral_reference_gap).
@@ -354,6 +357,18 @@ def _references_capability(gp, g, y):
                                               gp[GP_POS_ACCEL], t)
     g[G_VXD] = _slew(g[G_VXD], vx_t, a_h * t)
     g[G_VYD], g[G_VYD_PLAN] = vyd, r_new
+
+
+@kernel
+def _position_references(gp, g, phase, vyd_old, vyd, t):
+    """In the vertical phases after the ascent the x reference slews to the target; in the horizontal
+    flight the altitude reference integrates V_yd (trapezoid)."""
+    if phase >= DESCENT:  # DESCENT, BRAKING, TOUCHDOWN
+        target_x = gp[GP_DISTANCE] if gp[GP_HORIZONTAL] != 0.0 else 0.0
+        g[G_X_REF], g[G_VX_REF] = _move_reference(g[G_X_REF], g[G_VX_REF], target_x, gp[GP_POS_SPEED],
+                                                  gp[GP_POS_ACCEL], t)
+    if phase == HORIZONTAL:
+        g[G_Y_REF] = g[G_Y_REF] + 0.5 * (vyd_old + vyd) * t
 
 
 @kernel
@@ -376,12 +391,7 @@ def _advance_phase(gp, g, x, y, vx):
     lead_d = _stop_distance(vyd, av) - _stop_distance(gp[GP_BRAKING_SPEED], av)
     go_d = phase == DESCENT and y <= gp[GP_BRAKING_ALT] + lead_d
     go_b = phase == BRAKING and y <= gp[GP_TOUCHDOWN_ALT]
-    if go_a:
-        g[G_Y_REF] = gp[GP_ALTITUDE] - lead_a
-    if go_h:
-        g[G_X_REF], g[G_VX_REF] = x, vx
-    g[G_STOPPING] = 1.0 if stopping else 0.0
-    g[G_PHASE] = _next_phase(gp, phase, go_a, go_h, go_d, go_b)
+    _switch_phase(gp, g, x, vx, lead_a, stopping, go_a, go_h, go_d, go_b)
 
 
 @kernel
@@ -391,25 +401,11 @@ def _references(gp, g):
     t = gp[GP_PERIOD]
     av = gp[GP_V_ACCEL] if gp[GP_MODE] == 2.0 else 0.0
     ah = gp[GP_H_ACCEL]
-    in_h = phase == HORIZONTAL
-    vx_t = (0.0 if g[G_STOPPING] != 0.0 else gp[GP_SPEED]) if in_h else 0.0
-    if phase == ASCENT:
-        vy_t = gp[GP_SPEED]
-    elif in_h:
-        vy_t = 0.0
-    elif phase == DESCENT:
-        vy_t = -gp[GP_SPEED]
-    else:
-        vy_t = -gp[GP_BRAKING_SPEED]
-    a_y = ah if in_h else av
+    vx_t, vy_t = _phase_targets(gp, g, phase, -gp[GP_SPEED], -gp[GP_BRAKING_SPEED])
+    a_y = ah if phase == HORIZONTAL else av
     vyd_old = g[G_VYD]
     vyd = _slew(vyd_old, vy_t, a_y * t)
-    if phase >= DESCENT:  # DESCENT, BRAKING, TOUCHDOWN: the x reference slews to the target
-        target_x = gp[GP_DISTANCE] if gp[GP_HORIZONTAL] != 0.0 else 0.0
-        g[G_X_REF], g[G_VX_REF] = _move_reference(g[G_X_REF], g[G_VX_REF], target_x, gp[GP_POS_SPEED],
-                                                  gp[GP_POS_ACCEL], t)
-    if in_h:
-        g[G_Y_REF] = g[G_Y_REF] + 0.5 * (vyd_old + vyd) * t
+    _position_references(gp, g, phase, vyd_old, vyd, t)
     g[G_VXD] = _slew(g[G_VXD], vx_t, ah * t)
     g[G_VYD] = vyd
 
