@@ -139,6 +139,30 @@ def test_a_flight_with_every_kernel_interpreted_has_the_same_bits():
     assert out["1"] == out["0"]
 
 
+PLAN = """
+import json, sys
+from ltv_assembly.scenario import load
+from ltv_assembly.planning import plan
+p = plan(load(sys.argv[1]))
+before = "numba" in sys.modules
+from ltv_assembly.build import build
+system, _ = build(load(sys.argv[1]))
+system.gnc.prepare()  # the kernels compiled (loaded): the same plan from them
+q = plan(load(sys.argv[1]))
+print(json.dumps([before, "numba" in sys.modules, p == q, p.feasible]))
+"""
+
+
+def test_the_planner_runs_without_numba_and_plans_the_same_with_it():
+    """The CLI's pre-flight plan runs the guidance kernels interpreted until they are loaded (no numba
+    import in `ltv plan`); compiled, the plan is the same, field for field."""
+    proc = subprocess.run([sys.executable, "-c", PLAN, str(ROOT / "scenarios" / "case2.yaml")], capture_output=True,
+                          text=True, timeout=300, cwd=ROOT)
+    assert proc.returncode == 0, proc.stderr
+    before, after, same, feasible = json.loads(proc.stdout.strip().splitlines()[-1])
+    assert not before and after and same and feasible
+
+
 CTRL_C = """
 import os, signal, sys, threading
 from ltv_assembly.scenario import load

@@ -197,6 +197,22 @@ def test_watchdog_applies_the_failsafe_and_ends_with_gnc_timeout(tmp_path):
     assert get("y") == 0.0  # fell back onto the pad (it never climbed above the touchdown arming height)
 
 
+def test_the_watchdog_of_the_first_tick_allows_the_late_reader_wait(tmp_path):
+    """docs/interface.md: before its first output a node may wait up to LATE_READER_WAIT_S for late
+    readers, so on the first tick the watchdog allows that much more: a GNC answering tick 0 2.5 s late
+    with a 1 s watchdog flies on (a 1 s watchdog counted from the truth would cut the engine at t = 0)."""
+    from ltv_msgs_py import contract
+
+    delay = 2.5
+    assert 1.0 < delay < 1.0 + contract.LATE_READER_WAIT_S
+    gnc = " ".join([*STUB, "--first-delay", str(delay)])
+    ltv("run", "scenarios/case1.yaml", "--out", tmp_path / "r", "--gnc-cmd", gnc, "--gnc-timeout", "1",
+        "--set", "run.timeout_s=1", "--quiet")
+    s = summary(tmp_path / "r")
+    assert s.get("failsafe_at_s") is None and s["status"] != "gnc_timeout", s
+    assert s["end_reason"] == "timeout" and s["sim_time_s"] >= 1.0
+
+
 def _start_cli(args, out: Path):
     proc = subprocess.Popen([*LTV, *map(str, args), "--out", str(out), "--quiet"], cwd=ROOT,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)

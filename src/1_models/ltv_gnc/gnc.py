@@ -50,7 +50,8 @@ class Gnc:
     navigation_mode: str = "estimator"  # 'estimator', 'truth' or 'paper' (see step)
 
     def prepare(self) -> None:
-        """Load the compiled kernels the GNC calls (the trim) now, not at its first step."""
+        """Load the compiled kernels the GNC calls (navigation, guidance, trim) now, not at its first step."""
+        self.navigator.prepare()
         self.guidance.prepare()
 
     def initial_state(self) -> GncState:

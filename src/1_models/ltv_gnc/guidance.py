@@ -522,6 +522,8 @@ def guidance_member_params(guidance: "Guidance", n: int) -> np.ndarray:
     if cached is not None and cached.shape[0] == n:
         return cached
     gp = guidance_params(guidance)
+    if gp.ndim == 2 and gp.shape[0] != n:
+        raise ValueError(f"{guidance.name}: parameters of {gp.shape[0]} members for a batch of {n}")
     rows = gp if gp.ndim == 2 else np.ascontiguousarray(np.broadcast_to(gp, (n, gp.size)))
     object.__setattr__(guidance, "_member_params", rows)
     return rows

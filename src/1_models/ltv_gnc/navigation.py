@@ -75,6 +75,12 @@ class Navigator:
         object.__setattr__(self, "gain", steady_state_gain(self.period_s, self.accel_sigma_mps2,
                                                             max(self.position_sigma_m, 1e-4)))
 
+    def prepare(self) -> None:
+        """Load the compiled filter kernel (:mod:`ltv_plant.jit`) by one step on scratch vectors."""
+        meas = np.zeros(10)
+        meas[3] = 1.0
+        navigation_step_of((*self.gain, self.period_s, self.gravity_mps2), np.zeros(N_NAV_STATE), meas, True)
+
     def initial_state(self) -> NavState:
         return NavState((0.0, 0.0, 0.0), tuple(self.initial_velocity), (0.0, 0.0, 0.0), False)
 

@@ -9,7 +9,8 @@ throttle, the touchdown speed, and a verdict naming the limiting quantity.
 The reduced model (every equation is the full model's, only the degrees of freedom are fewer):
 
 * **Guidance**: the very phase manager and reference generator of
-  :class:`ltv_gnc.guidance.Guidance` (capability or paper mode) are called every GNC period,
+  :class:`ltv_gnc.guidance.Guidance` (its compiled kernels, run interpreted when the process has not
+  loaded them: the CLI plans without numba) are called every GNC period,
   so the phase plan -- ramps from the thrust available at the estimated mass, braking
   profile, lag filter, stop over x_d, settling, the x reference -- is not re-derived here.
 * **Vertical channel**: the throttle law of (18)-(19) for a vertical attitude (a_11 = 0,
@@ -34,12 +35,14 @@ discretisation of the throttle lag: about 0.2-1.5 s of computing for a flight on
 """
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import asdict, dataclass, field, replace
 
 from ltv_plant.aero import sphere_cd
 from ltv_plant.atmosphere import density_viscosity
 from ltv_plant.constants import G0
+from ltv_plant.jit import interpreted_until_compiled
 
 from .guidance import ASCENT, BRAKING, DESCENT, HORIZONTAL, HORIZONTAL_LAG_S, TOUCHDOWN, Guidance, Phase
 
@@ -142,6 +145,19 @@ def lateral_reference_gap(distance_m: float, v_max: float, a_max: float, t: floa
     return 0.5 * a_max * (total - t) ** 2
 
 
+def _interpreted(fn):
+    """Run ``fn`` with the kernels it calls interpreted unless they are compiled already
+    (:func:`ltv_plant.jit.interpreted_until_compiled`): the CLI plans without importing numba."""
+
+    @functools.wraps(fn)
+    def wrapper(*args, **kwargs):
+        with interpreted_until_compiled():
+            return fn(*args, **kwargs)
+
+    return wrapper
+
+
+@_interpreted
 def plan_mission(guidance: Guidance, initial_position=(0.0, 0.1, 0.0), initial_velocity=(0.0, 0.1, 0.0),
                  timeout_s: float = 600.0, crash_speed_mps: float = 2.0, arm_altitude_m: float = 1.0,
                  step_s: float | None = None, trace: list | None = None) -> Plan:

@@ -1,8 +1,10 @@
 """Compiled scalar kernels of the model (numba), with the same bits as the Python they compile.
 
 The plant's equations (:mod:`ltv_plant.dynamics`: loads (22)-(28), (35), the derivatives
-(4), (6), (7), (15), (16), (25), the RK4 period with pad, burnout and touchdown) and the trim
-solve of eqs. (40)-(42) (:mod:`ltv_gnc.trim`) are written once, as scalar code on floats
+(4), (6), (7), (15), (16), (25), the RK4 period with pad, burnout and touchdown), the trim
+solve of eqs. (40)-(42) (:mod:`ltv_gnc.trim`), the guidance (:mod:`ltv_gnc.guidance`: phase
+manager, references, the law (17)-(21)) and the navigation filter (:mod:`ltv_gnc.navigation`)
+are written once, as scalar code on floats
 and small float64 arrays with :mod:`math`, and decorated with :func:`kernel`.  Every engine
 calls the same compiled functions: the single-run engines and the ROS nodes on one state,
 the batch engine through loops over the members compiled from the same source, so member i of
@@ -25,6 +27,7 @@ members that diverge report non-finite commands) instead of raising.
 """
 from __future__ import annotations
 
+import contextlib
 import functools
 import importlib.util
 import os
@@ -57,8 +60,26 @@ class _Deferred:
 
     def __call__(self, *args):
         if self.compiled is None:
+            if _INTERPRETING:
+                return self.py_func(*args)
             _compile_pending()
         return self.compiled(*args)
+
+
+_INTERPRETING: list = []  # non-empty inside interpreted_until_compiled()
+
+
+@contextlib.contextmanager
+def interpreted_until_compiled():
+    """Inside this block, kernels that are not compiled yet run interpreted (their ``py_func``: the
+    same bits) instead of importing numba: for the short computations of processes that do not fly,
+    e.g. the mission planner in the CLI (``ltv plan``, the pre-flight check of ``ltv run``), which
+    would otherwise pay numba's ~1 s and ~140 MB.  Once the kernels are compiled they are used."""
+    _INTERPRETING.append(True)
+    try:
+        yield
+    finally:
+        _INTERPRETING.pop()
 
 
 def _compile_pending() -> None:

@@ -3,9 +3,10 @@
 Each equation of the model is written once, with these functions and the
 arithmetic operators, so that the same code evaluates on plain Python floats
 (the single-run engines) and on numpy arrays with a member axis (the batch
-engine).  ``ops_for(value)`` picks the namespace.  (The plant's equations and the trim are
-not written with it: they are compiled scalar kernels, :mod:`ltv_plant.jit`, which the
-batch engine runs member by member.)
+engine).  ``ops_for(value)`` picks the namespace: the wind, the sensors and the PWPF
+modulator.  (The plant's equations, the trim, the guidance and the navigation are not
+written with it: they are compiled scalar kernels, :mod:`ltv_plant.jit`, which the batch
+engine runs member by member.)
 
 Bit-identity between the two namespaces
 ---------------------------------------

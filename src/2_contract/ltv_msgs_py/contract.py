@@ -276,8 +276,11 @@ EXTERNAL_GRACE_S = 1.0
 """A GNC that never announces itself is accepted this long after its endpoints appear in the graph."""
 GNC_READER_WAIT_S = 3.0
 """With an external GNC, the sensors node holds its first message at most this long, until its IMU or
-pose writer is matched with the GNC's reader (DDS discovery is not symmetric); the plant's watchdog
-gives the first tick this much more time."""
+pose writer is matched with the GNC's reader (DDS discovery is not symmetric)."""
+LATE_READER_WAIT_S = 5.0
+"""Before its first output a node waits at most this long until its writers are matched with every
+reader the ROS graph shows (observers that joined late); the plant's watchdog gives the GNC this much
+more time on the first tick."""
 QOS_CLOCK = QosSpec("best_effort", "volatile", "keep_last", 1)
 """The subscriber side of /clock as rclpy's time source creates it (the publisher is reliable, compatible)."""
 

@@ -73,8 +73,9 @@ the LTV SIL graph.  It is generated from `src/2_contract/ltv_msgs_py/contract.py
 In **lockstep** mode (the default) the plant advances only when the command
 of the tick has arrived, so a GNC may take as long as it needs per tick; if no
 valid command arrives within the watchdog time (`--gnc-timeout`, default 5 s
-of wall time; with an external GNC the first tick gets {reader_wait:g} s more, the
-sensors' hold above) the plant applies its failsafe (engine cut, gimbals centred, RCS
+of wall time; on the first tick it counts from the sensors' first message, and
+allows {late_wait:g} s more: before its first output a node waits for the readers
+that joined late) the plant applies its failsafe (engine cut, gimbals centred, RCS
 off) and the run ends with status `gnc_timeout`.
 
 In **real time** mode (`--mode realtime`) the plant steps one tick per period
@@ -269,7 +270,7 @@ def render() -> str:
     t = contract.TOPIC
     out = [HEADER.format(imu=t["imu"].name, pose=t["pose"].name, command=t["command"].name,
                          status=t["status"].name, n_cmd=len(t["command"].subscribers), ready=t["ready"].name,
-                         faults=t["faults"].name, ready_period=contract.READY_PERIOD_S, grace=contract.EXTERNAL_GRACE_S, reader_wait=contract.GNC_READER_WAIT_S,
+                         faults=t["faults"].name, ready_period=contract.READY_PERIOD_S, grace=contract.EXTERNAL_GRACE_S, reader_wait=contract.GNC_READER_WAIT_S, late_wait=contract.LATE_READER_WAIT_S,
                          n_ready=len(t["ready"].subscribers), end=t["end"].name, end_grace=contract.END_GRACE_S,
                          tol=f"{contract.STAMP_TOLERANCE_S:g}",
                          local=contract.FRAME_LOCAL, body=contract.FRAME_BODY)]

@@ -23,7 +23,7 @@ class GncNode(LtvNode):
     def __init__(self):
         super().__init__()
         self.gnc = self.system.gnc
-        self.gnc.prepare()  # the compiled trim loaded before the flight, not at its first tick
+        self.gnc.prepare()  # the compiled kernels loaded before the flight, not at its first tick
         # event driven in real time too (each stamp answered once); timing = wall period between answers
         self.timing = TimingStats(self.gnc.period_s) if self.mode != LOCKSTEP else None
         self.state = self.gnc.initial_state()

@@ -390,21 +390,28 @@ class PlantNode(LtvNode):
         self.wait_for_late_readers()
         self.awaiting = set(self.due())
         self.publish_tick()
-        # the first tick's sensor message may be held by the sensors node until its writer matches an
-        # external GNC's reader (contract.GNC_READER_WAIT_S): the watchdog does not count that hold
-        first_budget = self.gnc_timeout_s + (contract.GNC_READER_WAIT_S if self.gnc_kind != "builtin" else 0.0)
+        # Before their first output the sensors node and the GNC node each wait for late readers (an
+        # external GNC's, observers'; up to contract.GNC_READER_WAIT_S + LATE_READER_WAIT_S): on the
+        # first tick the watchdog counts from the sensors' first message (the wind of the tick, which
+        # they publish with the GNC's inputs) and allows the GNC its own wait.
         k_first = self.k
         while not stop["flag"]:
             need = self.due()
             t_wait = time.monotonic()
-            budget = first_budget if self.k == k_first else self.gnc_timeout_s
+            first = self.k == k_first
+            t_gnc = None if first and "wind" in need else t_wait  # when the GNC's inputs were out
+            budget = self.gnc_timeout_s + (contract.LATE_READER_WAIT_S if first else 0.0)
             while not stop["flag"] and not all(self.k in self.inbox[key] for key in need):
                 executor.spin_once(timeout_sec=0.05)
                 if self.monitor():
                     return
-                waited = time.monotonic() - t_wait
+                now = time.monotonic()
+                waited = now - t_wait
+                if t_gnc is None and self.k in self.inbox["wind"]:
+                    t_gnc = now
                 missing = [key for key in need if self.k not in self.inbox[key]]
-                if "command" in missing and self.failsafe_at is None and waited > budget:
+                if ("command" in missing and self.failsafe_at is None and t_gnc is not None
+                        and now - t_gnc > budget):
                     self.trigger_failsafe()
                     need = self.due()
                     self.awaiting = set(need)

@@ -297,7 +297,7 @@ class LtvNode(Node):
         if stop is not None and stop["flag"]:
             raise KeyboardInterrupt
 
-    def wait_for_late_readers(self, timeout_s: float = 5.0) -> None:
+    def wait_for_late_readers(self, timeout_s: float = contract.LATE_READER_WAIT_S) -> None:
         """Before the first output: every reader that the ROS graph shows on our topics (an
         observer such as the live Rerun bridge, or an external GNC, that joined after this node
         announced itself) must be matched by our writers too, or its first messages are lost."""

@@ -61,7 +61,7 @@ class SensorsNode(LtvNode):
     """How long the first sensor tick waits for an external GNC's reader (the plant's watchdog gives
     the first tick this much more time)."""
 
-    def wait_for_late_readers(self, timeout_s: float = 5.0) -> None:
+    def wait_for_late_readers(self, timeout_s: float = contract.LATE_READER_WAIT_S) -> None:
         """Before the first sensor message: with an external GNC, also wait until our IMU or pose
         writer is matched with a reader beyond our own (recorder, observers), i.e. the GNC's.
 
@@ -125,14 +125,14 @@ class SensorsNode(LtvNode):
             self.skipped += (k - 1) // self.n_sens - self.last_k // self.n_sens
         self.last_k = k
         if k % self.n_sens == 0:
+            if self.draining:
+                self.skipped += 1  # delivered before the stop, read after it: never answered
+                return
             if self.timing is not None:
                 self.timing.tick()  # real time: the wall period between the sensor ticks answered
             if self.schedule and self.mode == LOCKSTEP:  # wait for the tick's faults message too
                 self.truth_box[k] = values
                 self.drain(k)
-                return
-            if self.draining:
-                self.skipped += 1  # delivered before the stop, read after it: never answered
                 return
             self.sample(values)
             self.published += 1

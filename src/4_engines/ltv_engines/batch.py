@@ -8,9 +8,9 @@ braking altitude -- are (N,) arrays, and :func:`fly_batch` runs the loop of
 that :func:`ltv_engines.inprocess.fly` runs, :func:`ltv_engines.tick.step_blocks`, on states whose
 leaves are (N,) arrays: the same blocks in the same order at the same rates (plant output
 -> wind -> sensors -> GNC -> RCS -> plant step).  There is no second copy of the physics or of the guidance law:
-``Navigator.step``, ``Guidance.step`` (phase manager, reference shaping, the law (18)-(21)), the
-sensors, the wind and the PWPF are written with :mod:`ltv_plant.ops` and evaluate on floats or on
-member arrays; ``Plant.step`` and the Newton trim solve run their compiled scalar kernels
+the sensors, the wind and the PWPF are written with :mod:`ltv_plant.ops` and evaluate on floats or on
+member arrays; ``Plant.step``, ``Navigator.step`` and ``Guidance.step`` (phase manager, reference
+shaping, the law (17)-(21) with its Newton trim) run their compiled scalar kernels
 (:mod:`ltv_plant.jit`) member by member in a compiled loop.  The sensor and wind
 blocks draw each member's numbers from that member's own generators, a block of ticks
 ahead (:class:`ltv_plant.draws.MemberDraws`: the same numbers in the same order).
@@ -19,9 +19,9 @@ Bit-identity.  Member i of a batch gives the very bits of the scalar in-process 
 flown with the same scenario and seed (and so of the ROS engine): every operation is
 either correctly rounded (+ - * / sqrt, the same in Python and numpy) or the same
 numpy ufunc in both paths (exp, log, sin, cos, atan2: see :mod:`ltv_plant.ops`) or the same
-compiled kernel (the plant and the trim: :mod:`ltv_plant.jit`), the
-expressions are the same code in the same order, branches are per-member masks, and
-members never interact.  ``tests/test_batch.py`` asserts it on the touchdown and the
+compiled kernel (the plant, the navigation, the guidance and its trim: :mod:`ltv_plant.jit`), the
+expressions are the same code in the same order, branches are per-member masks (in the ops
+blocks) or per-member branches (in the kernels), and members never interact.  ``tests/test_batch.py`` asserts it on the touchdown and the
 whole final state.
 
 A member stops where the scalar loop would ``break`` (touchdown, or t >= timeout); its
@@ -204,10 +204,11 @@ def _member_state(ps: PlantState, i: int) -> PlantState:
 
 SCALAR_BELOW = 16
 """Batches of fewer members fly one by one through the scalar loop.  A tick of the vectorised loop
-costs about 1.4 ms of numpy call overhead whatever the batch size plus about 7 us per member (the
-compiled plant and trim about 6 of them), a tick of the scalar loop about 0.1 ms per member
-(tools/bench_mc.py, a loaded afternoon): below roughly 16-20 members the scalar loop is the faster
-one.  Both give the same bits (tests/test_batch.py compares them member by member, with this
+costs about 0.6 ms of Python and numpy call overhead whatever the batch size plus about 5 us per
+member (the compiled plant about 3, the guidance with its trim about 1), a tick of the scalar loop
+about 0.05 ms per member (tools/bench_mc.py; measured when the threshold was chosen: 1.4 ms + 7 us
+against 0.1 ms, a crossing at 16-20 members; now about 12, not re-tuned): below it the scalar loop
+is the faster one.  Both give the same bits (tests/test_batch.py compares them member by member, with this
 threshold set to 0)."""
 
 
