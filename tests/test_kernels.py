@@ -115,6 +115,24 @@ def test_guidance_compiled_equals_interpreted_in_every_mode_and_phase():
                 assert _hex(ga) == _hex(gb) and _hex(oa) == _hex(ob), (mode, kind, g)
 
 
+def test_navigation_compiled_equals_interpreted_with_and_without_a_position():
+    from ltv_gnc import navigation as N
+
+    rng = np.random.default_rng(5)
+    nav = N.Navigator()
+    params = (*nav.gain, nav.period_s, nav.gravity_mps2)
+    for _ in range(200):
+        q = rng.normal(size=4)
+        q /= np.linalg.norm(q)
+        meas = np.concatenate((q, rng.normal(0, 15, 3), rng.normal(0, 50, 3)))
+        s0 = np.concatenate((rng.normal(0, 50, 3), rng.normal(0, 10, 3), rng.normal(0, 5, 3), [float(rng.integers(0, 2))]))
+        has = bool(rng.integers(0, 2))
+        a, b = s0.copy(), s0.copy()
+        N.navigation_step_of(params, a, meas, has)
+        N.navigation_step_of.py_func(params, b, meas, has)
+        assert _hex(a) == _hex(b)
+
+
 FLIGHT = """
 import json, sys
 from ltv_assembly.scenario import load
