@@ -17,12 +17,12 @@ from typing import NamedTuple
 import numpy as np
 
 from ltv_plant.dynamics import (IDX, N_STATE, P_GRAVITY, P_T0, U_GIMBAL_N, U_THROTTLE, U_WIND_X, U_WIND_Y, U_WIND_Z,
-                                PlantModel, drag_factor, loads_with_drag, member_params, model_params,
+                                PlantModel, drag_factor, loads_at, member_params, model_params,
                                 unfaulted_inputs)
 from ltv_plant.jit import kernel
 
 IDX_Y, IDX_VX, IDX_VY, IDX_Q3, IDX_Q4 = IDX["y"], IDX["vx"], IDX["vy"], IDX["q3"], IDX["q4"]
-IDX_MASS, IDX_THROTTLE, IDX_GIMBAL_N = IDX["mass"], IDX["throttle"], IDX["gimbal_n"]
+IDX_THROTTLE, IDX_GIMBAL_N = IDX["throttle"], IDX["gimbal_n"]
 
 
 class Trim(NamedTuple):
@@ -45,9 +45,9 @@ def _residual_of(p, s, u, k_drag, vx, vy, altitude, mass, q3, xt, yt):
     throttle = math.sqrt(xt * xt + yt * yt) / p[P_T0]  # eq. (42)
     gimbal_n = -math.atan2(yt, xt)
     s[IDX_Y], s[IDX_VX], s[IDX_VY], s[IDX_Q3], s[IDX_Q4] = altitude, vx, vy, q3, math.sqrt(max(0.0, 1.0 - q3 * q3))
-    s[IDX_MASS], s[IDX_THROTTLE], s[IDX_GIMBAL_N] = mass, throttle, gimbal_n
+    s[IDX_THROTTLE], s[IDX_GIMBAL_N] = throttle, gimbal_n
     u[U_THROTTLE], u[U_GIMBAL_N] = throttle, gimbal_n
-    ld = loads_with_drag(s, u, p, k_drag)
+    ld = loads_at(s, u, p, mass, k_drag)
     return ld[12], ld[13], ld[8] / ld[17]
 
 
@@ -102,7 +102,7 @@ def solve_trim_of(p, vx, vy, altitude, mass, has_guess, guess_q3, guess_throttle
     iterations = max_iter
     jac = np.empty((3, 3))
     s, u = _trim_vectors(p, 0.0, 0.0, 0.0)
-    k_drag = drag_factor(p, altitude, vx - 0.0, vy - 0.0, 0.0 - 0.0)  # as loads_of forms the air velocity
+    k_drag = drag_factor(p, altitude, vx, vy, 0.0)  # no wind: the air velocity is (vx, vy, 0)
     for it in range(1, max_iter + 1):
         f0, f1, f2 = _residual_of(p, s, u, k_drag, vx, vy, altitude, mass, z[0], z[1], z[2])
         if max(max(abs(f0), abs(f1)), abs(f2)) < tol:

@@ -169,9 +169,6 @@ def mass_properties(p, mass):
             k * (p[P_C0] + s * (p[P_C1] - p[P_C0])))
 
 
-_rotation = rotation_of  # A_I of eq. (3), compiled
-
-
 @kernel
 def drag_factor(p, y, wx, wy, wz):
     """k = S rho V Cd / 2 of eqs. (22)-(23) (X^A = -k u) at altitude ``y`` for the air-relative
@@ -192,13 +189,13 @@ def loads_of(s, u, p):
     Returns the flat tuple (X^A, Y^A, Z^A, X^T, Y^T, Z^T, L, M, N, fx, fy, fz, ax, ay, az, A, B, C,
     burning, thrust): aerodynamic and thrust forces (body), moments, specific force (F + T)/m
     (body), the local acceleration dV/dt, the inertias, 1.0 while propellant remains, the thrust."""
-    return loads_at(s, u, p, s[MASS], drag_factor(p, s[1], s[3] - u[U_WIND_X], s[4] - u[U_WIND_Y], s[5] - u[U_WIND_Z]))
+    return loads_at(s, u, p, s[MASS], state_drag_factor(s, u, p))
 
 
 @kernel
-def loads_with_drag(s, u, p, k_drag):
-    """:func:`loads_of` with the drag factor ``k_drag`` (:func:`drag_factor`) given."""
-    return loads_at(s, u, p, s[MASS], k_drag)
+def state_drag_factor(s, u, p):
+    """:func:`drag_factor` at the altitude and the air-relative velocity V - W of state ``s``, inputs ``u``."""
+    return drag_factor(p, s[1], s[3] - u[U_WIND_X], s[4] - u[U_WIND_Y], s[5] - u[U_WIND_Z])
 
 
 @kernel
@@ -206,7 +203,7 @@ def loads_at(s, u, p, mass, k_drag):
     """:func:`loads_of` with the mass (in place of the state's) and the drag factor given."""
     vx, vy, vz = s[3], s[4], s[5]
     d_t, d_n, d_m = s[14], s[15], s[16]
-    a_i = _rotation(s[6], s[7], s[8], s[9])  # eq. (3); B_I = A_I^T, eq. (5)
+    a_i = rotation_of(s[6], s[7], s[8], s[9])  # eq. (3); B_I = A_I^T, eq. (5)
     xcm, inertia_a, inertia_b, inertia_c = mass_properties(p, mass)
 
     # Aerodynamics, eqs. (22)-(24), on the air-relative velocity Vr = V - W.
@@ -253,7 +250,7 @@ def derivatives_into(d, s, u, p, free, mass_floor):
     ``mass_floor`` (-inf: as it is; the burnout split of :func:`period_step` burns up to the dry
     mass with it)."""
     mass = mass_floor if s[MASS] < mass_floor else s[MASS]
-    ld = loads_at(s, u, p, mass, drag_factor(p, s[1], s[3] - u[U_WIND_X], s[4] - u[U_WIND_Y], s[5] - u[U_WIND_Z]))
+    ld = loads_at(s, u, p, mass, state_drag_factor(s, u, p))
     l_tot, m_tot, n_tot, ax, ay, az = ld[6], ld[7], ld[8], ld[12], ld[13], ld[14]
     ia, ib, ic, thrust = ld[15], ld[16], ld[17], ld[19]
     q1, q2, q3, q4, pr, qr, rr = s[6], s[7], s[8], s[9], s[10], s[11], s[12]

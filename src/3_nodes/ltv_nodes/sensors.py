@@ -58,8 +58,8 @@ class SensorsNode(LtvNode):
             self.subscription("faults", self.on_faults, raw=True)
 
     GNC_READER_WAIT_S = contract.GNC_READER_WAIT_S
-    """How long the first sensor tick waits for an external GNC's reader (the plant's watchdog gives
-    the first tick this much more time)."""
+    """How long the first sensor tick waits for an external GNC's reader (the plant's watchdog of the
+    first tick counts from the sensors' first message, so not this wait)."""
 
     def wait_for_late_readers(self, timeout_s: float = contract.LATE_READER_WAIT_S) -> None:
         """Before the first sensor message: with an external GNC, also wait until our IMU or pose
