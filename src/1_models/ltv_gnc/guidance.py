@@ -121,17 +121,17 @@ GUIDANCE_PARAM_FIELDS = (
     "horizontal", "speed_mps", "altitude_m", "distance_m", "lateral_target_m", "braking_altitude_m",
     "braking_speed_mps", "vertical_reference_accel_mps2", "horizontal_reference_accel_mps2",
     "touchdown_altitude_m", "position_reference_speed_mps", "position_reference_accel_mps2", "settle_speed_mps",
-    "mode", "thrust_margin", "min_thrust_ratio",
+    "target_x_m", "mode", "thrust_margin", "min_thrust_ratio",
     "k1", "k2", "k3", "k4", "k5", "k6", "k7", "k8", "k9", "k10",
     "period_s", "signal_limit_vertical", "signal_limit_horizontal",
     "full_thrust_n", "gravity_mps2", "tau_throttle_s", "throttle_min", "throttle_max", "throttle_lag_unclipped",
     "gimbal_max_rad", "mass_dry_kg", "mass_flow_max_kgps",
 )
-"""The guidance's parameter vector: the mission (``horizontal`` 1 for scenario 2; ``mode`` 0
-capability, 1 paper, 2 shaped), the gains, the period and signal limits, and the vehicle numbers
+"""The guidance's parameter vector: the mission (``horizontal`` 1 for scenario 2; ``target_x_m`` its
+landing abscissa, :attr:`Mission.target`; ``mode`` 0 capability, 1 paper, 2 shaped), the gains, the period and signal limits, and the vehicle numbers
 the guidance uses (``full_thrust_n`` = T0 u_max)."""
 (GP_HORIZONTAL, GP_SPEED, GP_ALTITUDE, GP_DISTANCE, GP_LATERAL, GP_BRAKING_ALT, GP_BRAKING_SPEED, GP_V_ACCEL,
- GP_H_ACCEL, GP_TOUCHDOWN_ALT, GP_POS_SPEED, GP_POS_ACCEL, GP_SETTLE, GP_MODE, GP_MARGIN, GP_MIN_THRUST,
+ GP_H_ACCEL, GP_TOUCHDOWN_ALT, GP_POS_SPEED, GP_POS_ACCEL, GP_SETTLE, GP_TARGET_X, GP_MODE, GP_MARGIN, GP_MIN_THRUST,
  GP_K1, GP_K2, GP_K3, GP_K4, GP_K5, GP_K6, GP_K7, GP_K8, GP_K9, GP_K10,
  GP_PERIOD, GP_LIM_V, GP_LIM_H, GP_FULL_THRUST, GP_GRAVITY, GP_TAU, GP_T_MIN, GP_T_MAX, GP_LAG_UNCLIPPED,
  GP_GIMBAL_MAX, GP_M_DRY, GP_MDOT) = range(len(GUIDANCE_PARAM_FIELDS))
@@ -364,8 +364,7 @@ def _position_references(gp, g, phase, vyd_old, vyd, t):
     """In the vertical phases after the ascent the x reference slews to the target; in the horizontal
     flight the altitude reference integrates V_yd (trapezoid)."""
     if phase >= DESCENT:  # DESCENT, BRAKING, TOUCHDOWN
-        target_x = gp[GP_DISTANCE] if gp[GP_HORIZONTAL] != 0.0 else 0.0
-        g[G_X_REF], g[G_VX_REF] = _move_reference(g[G_X_REF], g[G_VX_REF], target_x, gp[GP_POS_SPEED],
+        g[G_X_REF], g[G_VX_REF] = _move_reference(g[G_X_REF], g[G_VX_REF], gp[GP_TARGET_X], gp[GP_POS_SPEED],
                                                   gp[GP_POS_ACCEL], t)
     if phase == HORIZONTAL:
         g[G_Y_REF] = g[G_Y_REF] + 0.5 * (vyd_old + vyd) * t
@@ -499,7 +498,7 @@ def guidance_params(guidance: "Guidance") -> np.ndarray:
     values = (1.0 if ms.kind == "horizontal" else 0.0, ms.speed_mps, ms.altitude_m, ms.distance_m,
               ms.lateral_target_m, ms.braking_altitude_m, ms.braking_speed_mps, ms.vertical_reference_accel_mps2,
               ms.horizontal_reference_accel_mps2, ms.touchdown_altitude_m, ms.position_reference_speed_mps,
-              ms.position_reference_accel_mps2, ms.settle_speed_mps, MODES.get(ms.guidance, 0.0),
+              ms.position_reference_accel_mps2, ms.settle_speed_mps, ms.target[0], MODES.get(ms.guidance, 0.0),
               ms.thrust_margin, ms.min_thrust_ratio,
               gn.k1, gn.k2, gn.k3, gn.k4, gn.k5, gn.k6, gn.k7, gn.k8, gn.k9, gn.k10,
               guidance.period_s, guidance.signal_limit_vertical, guidance.signal_limit_horizontal,
