@@ -10,22 +10,31 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ltv_plant.draws import MemberDraws
-from ltv_plant.environment import WindBlock, WindInputs, WindParams
-from ltv_plant.sensors import DRAWS_PER_STEP, SensorBlock, SensorParams, SensorTruth, draw_noise
+from ltv_plant.draws import MemberDraws, fill_each
+from ltv_plant.environment import WindBlock, WindInputs, WindParams, fill_turbulence
+from ltv_plant.sensors import DRAWS_PER_STEP, SensorBlock, SensorParams, SensorTruth, draw_noise, fill_noise
 
 
 def _bits(a):
     return np.ascontiguousarray(np.asarray(a, dtype=float)).view(np.uint64)
 
 
-@pytest.mark.parametrize("draw, per_step", [
-    (lambda g, n: g.uniform(-1.0, 1.0, size=n), 12),
-    (lambda g, n: g.standard_normal(n), 3),
-])
-def test_blocks_give_the_step_by_step_numbers_across_refills_and_drops(draw, per_step):
+def _uniform(g, n):
+    return g.uniform(-1.0, 1.0, size=n)
+
+
+def _normal(g, n):
+    return g.standard_normal(n)
+
+
+@pytest.mark.parametrize("draw, fill, per_step", [
+    (_uniform, fill_noise, 12),  # the sensors' fill: random() scaled in place
+    (_normal, fill_turbulence, 3),  # the turbulence's fill: standard_normal(out=)
+    (_uniform, fill_each(_uniform), 12),  # the generic fill of a per-generator draw
+], ids=["sensor-noise", "turbulence", "fill-each"])
+def test_blocks_give_the_step_by_step_numbers_across_refills_and_drops(draw, fill, per_step):
     n, steps, block = 7, 23, 5  # 23 steps: four refills and a partial block
-    ahead = MemberDraws([np.random.default_rng(100 + i) for i in range(n)], per_step, draw, block_steps=block)
+    ahead = MemberDraws([np.random.default_rng(100 + i) for i in range(n)], per_step, fill, block_steps=block)
     step_by_step = [np.random.default_rng(100 + i) for i in range(n)]
     members = np.arange(n)
     for k in range(steps):

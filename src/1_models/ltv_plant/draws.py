@@ -15,6 +15,10 @@ numbers a single run draws step by step from the same generator, and the batch p
 per ``block_steps`` ticks.  The generators end up to ``block_steps - 1`` steps further on
 than the numbers used; they must belong to this stream alone (the engine's per-member
 generators do: one per block and member, discarded after the flight).
+
+The block is member-major, (N, steps, per_step): each member's numbers are written in place
+into its own contiguous row by the block's :data:`Fill` (no per-member array, no transposing
+copy), and a step is served as the (per_step, N) view of column ``step``.
 """
 from __future__ import annotations
 
@@ -22,24 +26,36 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
-Draw = Callable[[Any, int], np.ndarray]
-"""``draw(generator, size)``: ``size`` numbers of the block's distribution, in stream order."""
+Fill = Callable[[Sequence[Any], np.ndarray], None]
+"""``fill(generators, out)``: row i of the (N, size) array ``out`` receives the next ``size``
+numbers of the block's distribution from ``generators[i]``, in stream order (the numbers a
+single run's ``draw(generators[i], size)`` gives)."""
 
 BLOCK_STEPS = 64
 """Steps drawn ahead per refill (64 steps x 12 numbers x 1,000 members: 6 MB)."""
 
 
+def fill_each(draw: Callable[[Any, int], np.ndarray]) -> Fill:
+    """The :data:`Fill` of a per-generator ``draw(generator, size)`` (one array per member, copied in)."""
+
+    def fill(generators: Sequence[Any], out: np.ndarray) -> None:
+        for g, row in zip(generators, out):
+            row[:] = draw(g, row.shape[0])
+
+    return fill
+
+
 class MemberDraws:
     """The numbers each of N generators gives, ``per_step`` per step, served as (per_step, N) arrays."""
 
-    def __init__(self, generators: Sequence[Any], per_step: int, draw: Draw, block_steps: int = BLOCK_STEPS):
+    def __init__(self, generators: Sequence[Any], per_step: int, fill: Fill, block_steps: int = BLOCK_STEPS):
         if per_step < 1 or block_steps < 1:
             raise ValueError("per_step and block_steps must be >= 1")
         self._generators = list(generators)
         self.per_step = per_step
-        self._draw = draw
+        self._fill = fill
         self._block_steps = block_steps
-        self._block = np.zeros((0, per_step, len(self._generators)))  # (steps, per_step, N)
+        self._block = np.zeros((len(self._generators), 0, per_step))  # (N, steps, per_step)
         self._next = 0
 
     def __len__(self) -> int:
@@ -47,18 +63,19 @@ class MemberDraws:
 
     def next(self) -> np.ndarray:
         """This step's numbers: a (per_step, N) array, column i from member i's generator."""
-        if self._next == self._block.shape[0]:
-            size = self._block_steps * self.per_step
-            per_member = [self._draw(g, size).reshape(self._block_steps, self.per_step) for g in self._generators]
-            self._block = np.ascontiguousarray(np.stack(per_member, axis=-1))
+        if self._next == self._block.shape[1]:
+            n = len(self._generators)
+            self._block = np.empty((n, self._block_steps, self.per_step))  # a new one: served views stay valid
+            self._fill(self._generators, self._block.reshape(n, self._block_steps * self.per_step))
             self._next = 0
-        u = self._block[self._next]
+        u = np.ascontiguousarray(self._block[:, self._next, :].T)  # the ops run faster on contiguous rows
         self._next += 1
         return u
 
     def take(self, members) -> "MemberDraws":
         """The draws of the members at positions ``members`` (their numbers drawn ahead kept)."""
         idx = np.asarray(members, dtype=int)
-        out = MemberDraws([self._generators[i] for i in idx.tolist()], self.per_step, self._draw, self._block_steps)
-        out._block = np.ascontiguousarray(self._block[self._next:, :, idx])
+        out = MemberDraws([self._generators[i] for i in idx.tolist()], self.per_step, self._fill, self._block_steps)
+        out._block = self._block[idx]
+        out._next = self._next
         return out

@@ -114,6 +114,13 @@ def draw_turbulence(rng, size: int) -> np.ndarray:
     """``size`` standard normals of the turbulence, in stream order (module docstring)."""
     return rng.standard_normal(size)
 
+
+def fill_turbulence(generators: Sequence[Any], out: np.ndarray) -> None:
+    """:func:`draw_turbulence` of each generator written into its row of ``out`` (N, size), in place
+    (:data:`ltv_plant.draws.Fill`)."""
+    for g, row in zip(generators, out):
+        g.standard_normal(out=row)
+
 FOOT_M = 0.3048
 """One international foot in metres (exact)."""
 
@@ -319,7 +326,7 @@ class WindBlock:
         """The members' draws for the batch step (None without turbulence: nothing is drawn)."""
         if not self.params.turbulence_enabled:
             return None
-        return MemberDraws(generators, TURBULENCE_DRAWS_PER_STEP, draw_turbulence, block_steps)
+        return MemberDraws(generators, TURBULENCE_DRAWS_PER_STEP, fill_turbulence, block_steps)
 
     def _step(self, t, state, inputs, rng):
         altitude = inputs.altitude_m

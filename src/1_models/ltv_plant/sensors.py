@@ -121,6 +121,17 @@ def draw_noise(rng, size: int) -> np.ndarray:
     return rng.uniform(-1.0, 1.0, size=size)
 
 
+def fill_noise(generators: Sequence[Any], out: np.ndarray) -> None:
+    """:func:`draw_noise` of each generator written into its row of ``out`` (N, size), in place
+    (:data:`ltv_plant.draws.Fill`).  numpy's ``uniform(low, high)`` is ``low + (high - low) * r`` with r
+    the generator's next double in [0, 1), the number ``random()`` gives; ``2 r`` is exact, so
+    ``2 r - 1`` is that very number (``tests/test_draws.py`` compares the two bit for bit)."""
+    for g, row in zip(generators, out):
+        g.random(out=row)
+    out *= 2.0
+    out -= 1.0
+
+
 def half_angle_terms(t1, t2, t3, ops=SCALAR):
     """(sin(|theta|/2)/|theta|, cos(|theta|/2)) for the quaternion of the rotation vector theta
     (its limits 1/2 and 1 at theta = 0); floats or member arrays."""
@@ -186,7 +197,7 @@ class SensorBlock:
         """The members' draws for the batch step (None when the block is disabled: it draws nothing)."""
         if not self.params.enabled:
             return None
-        return MemberDraws(generators, DRAWS_PER_STEP, draw_noise, block_steps)
+        return MemberDraws(generators, DRAWS_PER_STEP, fill_noise, block_steps)
 
     def _noisy(self, position, quaternion, rates, force, u, ops) -> SensorReadings:
         """The readings for the twelve draws ``u`` (module docstring), written once for the scalar
