@@ -343,44 +343,60 @@ def period_step(x, on_pad, armed, fuel_out, t, u, p, period, substeps, arm_altit
 
     Returns (x, on_pad, armed, landed, fuel_out_time, t_end): a landed vehicle's x is the touchdown
     state and t_end the touchdown instant."""
+    x_end = x.copy()
+    on_pad, armed, landed, fuel_out, t_end = period_step_into(
+        x_end, np.empty(N_STATE), np.empty((5, N_STATE)), on_pad, armed, fuel_out, t, u, p, period, substeps,
+        arm_altitude)
+    return x_end, on_pad, armed, landed, fuel_out, t_end
+
+
+@kernel
+def period_step_into(x, scratch, work, on_pad, armed, fuel_out, t, u, p, period, substeps, arm_altitude):
+    """:func:`period_step` in place: the state ``x`` becomes the state at the end of the period (the
+    touchdown state of a landed vehicle); ``scratch`` (N_STATE) and ``work`` (5, N_STATE) are scratch
+    arrays.  Returns (on_pad, armed, landed, fuel_out_time, t_end)."""
     h = period / substeps
     tk = t
     m_dry = p[P_M_DRY]
-    work = np.empty((5, N_STATE))
-    x = x.copy()
-    x_new = np.empty(N_STATE)
+    cur, nxt = x, scratch  # the substeps alternate between the two arrays
     for _ in range(substeps):
         if on_pad:
-            on_pad = not (loads_of(x, u, p)[13] > 0.0)  # lifts off when the net vertical force would lift it
+            on_pad = not (loads_of(cur, u, p)[13] > 0.0)  # lifts off when the net vertical force would lift it
         free = 0.0 if on_pad else 1.0
-        rk4_into(x_new, work, x, u, p, free, -math.inf, h)
-        if x[MASS] > m_dry and m_dry >= x_new[MASS]:
+        rk4_into(nxt, work, cur, u, p, free, -math.inf, h)
+        if cur[MASS] > m_dry and m_dry >= nxt[MASS]:
             # Burnout inside this step: the thrust switches off at mass = dry, a discontinuity
             # that RK4 stages cannot straddle (they would burn up to ~mdot*h more propellant
             # than was loaded, and date the burnout to the end of the step).  Split the step
             # at the cut-off instant extrapolated from the mass flow at the start of the step
             # (exact at constant throttle): burn up to it (every stage burning, even the last
             # one that lands on the dry mass), set the mass to dry, coast the rest of the step.
-            mdot = -derivatives_of(x, u, p, free, -math.inf)[MASS]
-            frac = min(1.0, (x[MASS] - m_dry) / (mdot * h)) if mdot > 0.0 else 1.0
-            x_b = rk4_into(np.empty(N_STATE), work, x, u, p, free, p[P_M_ON], frac * h)
+            mdot = -derivatives_of(cur, u, p, free, -math.inf)[MASS]
+            frac = min(1.0, (cur[MASS] - m_dry) / (mdot * h)) if mdot > 0.0 else 1.0
+            x_b = rk4_into(np.empty(N_STATE), work, cur, u, p, free, p[P_M_ON], frac * h)
             x_b[MASS] = m_dry
-            rk4_into(x_new, work, x_b, u, p, free, -math.inf, (1.0 - frac) * h)
+            rk4_into(nxt, work, x_b, u, p, free, -math.inf, (1.0 - frac) * h)
             if math.isnan(fuel_out):
                 fuel_out = tk + frac * h
-        if math.isnan(fuel_out) and x_new[MASS] <= m_dry:
+        if math.isnan(fuel_out) and nxt[MASS] <= m_dry:
             fuel_out = tk + h
-        if x_new[Y] <= 0.0:
+        if nxt[Y] <= 0.0:
             if armed:  # touchdown: the crossing on the cubic Hermite interpolant of y(t)
-                frac = hermite_root(x[Y], x[VY], x_new[Y], x_new[VY], h)
-                return _interpolate(x, x_new, frac, h), False, True, True, fuel_out, tk + frac * h
+                frac = hermite_root(cur[Y], cur[VY], nxt[Y], nxt[VY], h)
+                x_td = _interpolate(cur, nxt, frac, h)
+                for i in range(N_STATE):
+                    x[i] = x_td[i]
+                return False, True, True, fuel_out, tk + frac * h
             for i in (Y, VX, VY, VZ, 10, 11, 12):  # sank back onto the pad before arming
-                x_new[i] = 0.0
+                nxt[i] = 0.0
             on_pad = True
-        armed = armed or x_new[Y] > arm_altitude
-        x, x_new = x_new, x
+        armed = armed or nxt[Y] > arm_altitude
+        cur, nxt = nxt, cur
         tk = tk + h
-    return x, on_pad, armed, False, fuel_out, t + period
+    if substeps % 2 == 1:  # the last substep ended in the scratch array
+        for i in range(N_STATE):
+            x[i] = cur[i]
+    return on_pad, armed, False, fuel_out, t + period
 
 
 @kernel
@@ -402,16 +418,18 @@ def period_step_members(xs, on_pad, armed, landed, fuel_out, t_state, t, cs, ps,
     batch engine flies faulted members one by one), ``ps`` (N, N_PARAM) parameters, one C-contiguous
     row per member; a member already landed keeps its state (its time advances by a period).
     ``outputs`` (N, 7) receives :func:`output_of` at the new states."""
+    u = np.empty(N_INPUT)  # scratch shared by the members (no allocation per member)
+    scratch = np.empty(N_STATE)
+    work = np.empty((5, N_STATE))
     for j in range(xs.shape[0]):
         p = ps[j]
         c = cs[j]
-        u = unfaulted_inputs(p, c[0], c[1], c[2], c[3], c[4], c[5], c[6])
+        unfaulted_inputs_into(u, p, c[0], c[1], c[2], c[3], c[4], c[5], c[6])
         if landed[j]:
             t_state[j] = t_state[j] + period
         else:
-            x, on_pad[j], armed[j], landed[j], fuel_out[j], t_state[j] = period_step(
-                xs[j], on_pad[j], armed[j], fuel_out[j], t, u, p, period, substeps, arm_altitude)
-            xs[j] = x
+            on_pad[j], armed[j], landed[j], fuel_out[j], t_state[j] = period_step_into(
+                xs[j], scratch, work, on_pad[j], armed[j], fuel_out[j], t, u, p, period, substeps, arm_altitude)
         o = output_of(xs[j], landed[j] or on_pad[j], u, p)
         for i in range(7):
             outputs[j, i] = o[i]
@@ -430,7 +448,13 @@ def output_members(xs, stopped, cs, ps, outputs):
 @kernel
 def unfaulted_inputs(p, throttle_cmd, gimbal_n_cmd, gimbal_m_cmd, roll_deflection, wind_x, wind_y, wind_z):
     """The input vector of these controls without faults (the neutral fault values)."""
-    u = np.empty(N_INPUT)
+    return unfaulted_inputs_into(np.empty(N_INPUT), p, throttle_cmd, gimbal_n_cmd, gimbal_m_cmd, roll_deflection,
+                                 wind_x, wind_y, wind_z)
+
+
+@kernel
+def unfaulted_inputs_into(u, p, throttle_cmd, gimbal_n_cmd, gimbal_m_cmd, roll_deflection, wind_x, wind_y, wind_z):
+    """:func:`unfaulted_inputs` written into ``u`` (returned)."""
     u[U_THROTTLE], u[U_GIMBAL_N], u[U_GIMBAL_M], u[U_ROLL] = throttle_cmd, gimbal_n_cmd, gimbal_m_cmd, roll_deflection
     u[U_WIND_X], u[U_WIND_Y], u[U_WIND_Z] = wind_x, wind_y, wind_z
     u[U_THRUST_SCALE], u[U_TAU_THROTTLE], u[U_THROTTLE_HOLD], u[U_HOLD_N], u[U_HOLD_M] = 1.0, p[P_TAU_T], 0.0, 0.0, 0.0
