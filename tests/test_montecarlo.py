@@ -60,11 +60,78 @@ def test_campaign_is_reproducible_and_independent_of_batch_size(tmp_path):
     assert len(mc.load_trajectories(out / "trajectories.npz")) == 12
 
 
-def test_campaign_is_independent_of_the_worker_count(tmp_path):
-    pytest.importorskip("distributed")
+def test_campaign_is_independent_of_the_worker_count(tmp_path, monkeypatch):
     _, csv1, _ = campaign(tmp_path, "w1", runs=5, workers=1, batch_size=5)
-    _, csv2, _ = campaign(tmp_path, "w2", runs=5, workers=2, batch_size=3)
+    # forked workers; three chunks for two workers: the first free worker flies the third
+    _, csv2, _ = campaign(tmp_path, "w2", runs=5, workers=2, batch_size=2)
     assert csv1 == csv2
+    pytest.importorskip("distributed")
+    monkeypatch.setattr(mc, "forking_available", lambda: False)  # a Dask LocalCluster, as where fork is not
+    _, csv3, _ = campaign(tmp_path, "w3", runs=5, workers=2, batch_size=3)
+    assert csv1 == csv3
+
+
+def _failing_chunk(how):
+    """fly_chunk, but chunk 1 fails in the worker that flies it (``how``: 'raise' or 'die')."""
+    import os
+
+    real, parent = mc.fly_chunk, os.getpid()
+
+    def fly_chunk(cfg, seed, members, engine="batch", trajectory_every=10, progress=None, chunk_id=0):
+        if chunk_id == 1 and os.getpid() != parent:
+            if how == "die":
+                os._exit(9)  # as a worker killed by the OOM killer would
+            raise FloatingPointError("the injected failure")
+        return real(cfg, seed, members, engine, trajectory_every, progress, chunk_id)
+
+    return fly_chunk
+
+
+@pytest.mark.skipif(not mc.forking_available(), reason="forked workers: Linux")
+@pytest.mark.parametrize("how, message", [("raise", "FloatingPointError: the injected failure"),
+                                          ("die", "died flying chunk 1")])
+def test_a_failing_forked_worker_stops_the_campaign_and_leaves_nothing(tmp_path, monkeypatch, how, message):
+    import multiprocessing
+
+    monkeypatch.setattr(mc, "fly_chunk", _failing_chunk(how))
+    out = tmp_path / "c"
+    with pytest.raises(mc.WorkerError, match=message):
+        mc.run_campaign(short_cfg(), 6, 1, out, workers=2, batch_size=2, progress=False, plots=False,
+                        print_table=False)
+    assert not out.exists()  # no half folder
+    assert multiprocessing.active_children() == []  # no worker left behind
+
+
+@pytest.mark.skipif(not mc.forking_available(), reason="forked workers: Linux")
+def test_ctrl_c_stops_the_forked_workers_and_leaves_no_folder(tmp_path):
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    out = tmp_path / "c"
+    env = dict(os.environ, PYTHONUNBUFFERED="1")
+    proc = subprocess.Popen([sys.executable, "-m", "ltv.cli", "mc", str(CASE1), "--runs", "400", "--workers", "2",
+                             "--out", str(out), "--no-plots"], cwd=ROOT, env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    children_file = Path(f"/proc/{proc.pid}/task/{proc.pid}/children")
+    deadline, children = time.monotonic() + 120.0, []
+    while time.monotonic() < deadline and proc.poll() is None:
+        children = children_file.read_text().split() if children_file.exists() else []
+        if len(children) >= 2:
+            break
+        time.sleep(0.05)
+    assert len(children) >= 2, "the two workers should be flying"
+    time.sleep(1.0)  # flying
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    assert "interrupted" in err and "Traceback" not in err
+    assert not out.exists()
+    for pid in children:  # gone, not orphaned (a zombie is reaped by init: check it is not running)
+        stat = Path(f"/proc/{pid}/stat")
+        assert not stat.exists() or stat.read_text().split()[2] in ("Z", "X"), pid
 
 
 def test_inprocess_engine_gives_the_batch_rows(tmp_path, monkeypatch):

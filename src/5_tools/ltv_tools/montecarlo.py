@@ -479,6 +479,120 @@ def connect(scheduler: str | None, workers: int):
     return Client(cluster), cluster
 
 
+class WorkerError(RuntimeError):
+    """A worker process of a local campaign failed (its traceback in the message) or died."""
+
+
+def forking_available() -> bool:
+    """True where local workers can be forked from the campaign process (Linux: the ``fork`` start
+    method); elsewhere a local campaign of several workers runs on a Dask ``LocalCluster``."""
+    import multiprocessing
+
+    return sys.platform.startswith("linux") and "fork" in multiprocessing.get_all_start_methods()
+
+
+def load_kernels(cfg: dict, engine: str) -> None:
+    """Load the compiled kernels the chunks run (:mod:`ltv_plant.jit`) in this process, by flying
+    ``batch.SCALAR_BELOW`` members (a batch) for a tenth of a second; nothing is kept."""
+    from ltv_engines.batch import SCALAR_BELOW
+
+    warm = copy.deepcopy(cfg)
+    warm.setdefault("run", {})["timeout_s"] = 0.1
+    fly_chunk(warm, 0, range(SCALAR_BELOW if engine == "batch" else 1), engine, progress=lambda c, t: None)
+
+
+def _forked_worker(conn, cfg: dict, seed: int, engine: str, trajectory_every: int) -> None:
+    """A forked worker: fly the chunks the campaign process sends ((chunk id, members); None: stop) and
+    send back ("progress", chunk, t), ("done", chunk, part) or ("error", chunk, traceback)."""
+    import signal
+    import traceback
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the campaign process's to handle
+    last = [0.0]
+
+    def progress(chunk_id, t):
+        now = time.monotonic()
+        if now - last[0] > 0.5:
+            last[0] = now
+            conn.send(("progress", chunk_id, float(t)))
+
+    try:
+        while True:
+            msg = conn.recv()
+            if msg is None:
+                return
+            cid, members = msg
+            try:
+                part = fly_chunk(cfg, seed, members, engine, trajectory_every, progress, cid)
+            except Exception:
+                conn.send(("error", cid, traceback.format_exc()))
+                return
+            conn.send(("done", cid, part))
+    except (EOFError, BrokenPipeError):  # the campaign process is gone
+        return
+
+
+def _run_forked(cfg, seed, runs, batch_size, engine, trajectory_every, stream, bar, workers) -> None:
+    """The chunks flown by ``workers`` processes forked from this one, each given the next chunk when
+    it is free.  The kernels are loaded here first (:func:`load_kernels`), so the workers start
+    flying at once: no cluster to start, no interpreter, imports or kernels to load per worker.
+    A worker that raises or dies stops the campaign (:class:`WorkerError`); on any exit, Ctrl-C
+    included, the workers are stopped before this returns."""
+    import multiprocessing
+    from multiprocessing.connection import wait
+
+    ctx = multiprocessing.get_context("fork")
+    todo = list(enumerate(chunks_of(runs, batch_size)))
+    todo.reverse()  # pop() hands them out in order
+    load_kernels(cfg, engine)
+    sys.stdout.flush()
+    sys.stderr.flush()
+    slots = []  # [process, connection, chunk in flight or None]
+    finished = False
+    try:
+        for _ in range(min(workers, len(todo))):
+            ours, theirs = ctx.Pipe()
+            proc = ctx.Process(target=_forked_worker, args=(theirs, cfg, seed, engine, trajectory_every),
+                               daemon=True)
+            proc.start()
+            theirs.close()
+            slots.append([proc, ours, None])
+        for slot in slots:
+            slot[2] = todo.pop()
+            slot[1].send(slot[2])
+        while any(slot[2] is not None for slot in slots):
+            busy = {slot[1]: slot for slot in slots if slot[2] is not None}
+            for conn in wait(list(busy), timeout=1.0):
+                slot = busy[conn]
+                try:
+                    kind, cid, value = conn.recv()
+                except (EOFError, OSError):
+                    slot[0].join(timeout=1.0)
+                    code = slot[0].exitcode
+                    raise WorkerError(f"a campaign worker (pid {slot[0].pid}) died flying chunk {slot[2][0]} "
+                                      f"(exit code {code})") from None
+                if kind == "progress":
+                    bar.chunk_time(cid, value)
+                    continue
+                if kind == "error":
+                    raise WorkerError(f"a campaign worker failed flying chunk {cid}:\n{value}")
+                bar.chunk_time(cid, None)
+                _collect(stream, value, bar)
+                slot[2] = todo.pop() if todo else None
+                conn.send(slot[2])  # the next chunk, or None: stop
+        finished = True
+    finally:
+        for proc, conn, _ in slots:
+            if not finished:  # Ctrl-C or a failure: the chunks in flight are of no use
+                proc.kill()
+            conn.close()
+        for proc, _, _ in slots:
+            proc.join(timeout=5.0)
+            if proc.is_alive():
+                proc.kill()
+                proc.join()
+
+
 def run_campaign(cfg: dict, runs: int, seed: int, out_dir: str | Path, engine: str = "batch",
                  workers: int | None = None, batch_size: int | None = None, scheduler: str | None = None,
                  progress: bool = True, trajectory_every: int = TRAJECTORY_EVERY, plots: bool = True,
@@ -494,7 +608,8 @@ def run_campaign(cfg: dict, runs: int, seed: int, out_dir: str | Path, engine: s
     ccfg = campaign_config(cfg)
     out_dir = Path(out_dir)
     client = cluster = None
-    if engine != "ros" and (scheduler or workers > 1):
+    forked = engine != "ros" and not scheduler and workers > 1 and forking_available()
+    if engine != "ros" and (scheduler or workers > 1) and not forked:
         client, cluster = connect(scheduler, workers)  # before the folder: a bad address leaves nothing behind
         if scheduler:  # the chunks are shared among the workers the scheduler has now
             workers = max(1, len(client.scheduler_info().get("workers", {})))
@@ -509,6 +624,8 @@ def run_campaign(cfg: dict, runs: int, seed: int, out_dir: str | Path, engine: s
         stream = MemberStream(out_dir)
         if engine == "ros":
             _run_ros(ccfg, seed, runs, out_dir, workers, stream, bar)
+        elif forked:
+            _run_forked(ccfg, seed, runs, batch_size, engine, trajectory_every, stream, bar, workers)
         elif client is None:
             for cid, members in enumerate(chunks_of(runs, batch_size)):
                 part = fly_chunk(ccfg, seed, members, engine, trajectory_every,
