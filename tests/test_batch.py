@@ -164,3 +164,37 @@ def test_small_batches_fly_one_by_one_with_the_same_bits(monkeypatch):
         assert vec.plant_state.touchdown == one.plant_state.touchdown
         assert vec.max_accel_mps2 == one.max_accel_mps2 and vec.final_phase == one.final_phase
         assert np.array_equal(vec.trajectory, one.trajectory) and vec.error == one.error
+
+
+def test_the_batch_gnc_states_are_the_single_runs_state_vectors_member_by_member():
+    """The batch GNC keeps its state as matrices whose row i is member i's state vector of a single
+    run; stepped on member readings, every row (and its named GuidanceState columns) stays what the
+    single run's state is, and the step leaves its input state unchanged (a pure step)."""
+    from ltv_gnc.guidance import batch_state_of, state_vector
+    from ltv_gnc.navigation import NAV_STATE_FIELDS
+    from ltv_plant.sensors import SensorReadings
+
+    cfg = cfg_of("case1", sensors={"enabled": True})
+    systems, _ = build_members(cfg, [3, 4, 5], disperse=True)
+    batch_gnc = stack(systems).gnc
+    state_b = batch_gnc.initial_batch_state(3)
+    states = [s.gnc.initial_state() for s in systems]
+    rng = np.random.default_rng(0)
+    for k in range(6):
+        pos, q = rng.normal(size=(3, 3)) + [[0.0], [5.0 * k], [0.0]], rng.normal(size=(4, 3))
+        q /= np.sqrt((q * q).sum(axis=0))
+        rates, force = 0.01 * rng.normal(size=(3, 3)), rng.normal(size=(3, 3)) + [[0.0], [9.8], [0.0]]
+        readings = SensorReadings(tuple(pos), tuple(q), tuple(rates), tuple(force))
+        given = state_b
+        before = (given.nav.copy(), given.guidance.copy())
+        state_b, out_b = batch_gnc.step(0.02 * k, given, readings)
+        assert np.array_equal(given.nav, before[0]) and np.array_equal(given.guidance, before[1])  # pure
+        for i, s in enumerate(systems):
+            states[i], out = s.gnc.step(0.02 * k, states[i], SensorReadings(
+                tuple(pos[:, i]), tuple(q[:, i]), tuple(rates[:, i]), tuple(force[:, i])))
+            nav = states[i].nav
+            assert state_b.nav[i].tolist() == [*nav.position, *nav.velocity, *nav.accel, float(nav.initialised)]
+            assert state_b.guidance[i].tolist() == state_vector(states[i].guidance).tolist()
+            assert int(batch_state_of(state_b.guidance).phase[i]) == states[i].guidance.phase
+            assert [float(v[i]) for v in out_b.command[:4]] == list(out.command[:4])
+        assert len(NAV_STATE_FIELDS) == state_b.nav.shape[1]

@@ -58,7 +58,8 @@ class Gnc:
         return GncState(self.navigator.initial_state(), self.guidance.initial_state())
 
     def initial_batch_state(self, members: int) -> GncState:
-        """The initial state of ``members`` members for the batch engine (leaves of shape (N,))."""
+        """The initial state of ``members`` members for the batch engine: the (N, K) matrices of the
+        members' navigation and guidance state vectors (one row per member)."""
         return GncState(self.navigator.initial_batch_state(members), self.guidance.initial_batch_state(members))
 
     def step(self, t, state: GncState, readings, rng=None, truth: NavEstimate | None = None):

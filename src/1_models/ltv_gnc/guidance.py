@@ -546,7 +546,11 @@ def state_of(g) -> GuidanceState:
     return GuidanceState(int(v[0]), v[1], v[2], v[3] != 0.0, trim, v[4], v[5], v[6], v[7], v[8], v[9], v[10], v[11])
 
 
-def _batch_state_matrix(st: GuidanceState, n: int) -> np.ndarray:
+def batch_state_matrix(st, n: int) -> np.ndarray:
+    """A new (n, N_GUIDANCE_STATE) matrix of the members' state vectors, from the batch state (that
+    matrix) or from a :class:`GuidanceState` whose leaves are (n,) arrays."""
+    if isinstance(st, np.ndarray):
+        return st.copy()
     g = np.zeros((n, N_GUIDANCE_STATE))
     for i, v in enumerate((st.phase, st.vxd, st.vyd, st.stopping, st.mass_estimate, st.last_throttle, st.y_ref,
                            st.x_ref, st.vx_ref, st.vyd_plan, st.z_ref, st.vz_ref)):
@@ -560,7 +564,8 @@ def _batch_state_matrix(st: GuidanceState, n: int) -> np.ndarray:
     return g
 
 
-def _batch_state_of(g: np.ndarray) -> GuidanceState:
+def batch_state_of(g: np.ndarray) -> GuidanceState:
+    """The :class:`GuidanceState` (leaves of shape (N,)) of the batch state matrix ``g``."""
     c = g.T
     trim = Trim(c[G_TRIM_Q3], c[G_TRIM_Q4], c[G_TRIM_THROTTLE], c[G_TRIM_GIMBAL_N], c[G_TRIM_PITCH],
                 c[G_TRIM_CONVERGED] != 0.0, c[G_TRIM_ITERATIONS].astype(np.int64))
@@ -591,10 +596,11 @@ class Guidance:
     The law is the compiled kernel :func:`guidance_step_of` on the vectors of the parameters
     (:func:`guidance_params`) and of the state (:func:`state_vector`).
 
-    Batch form: every state leaf may be an (N,) array (``phase`` an int array,
-    ``stopping`` a bool array, ``trim`` a Trim of arrays) and the mission's numbers
-    (speed, altitude, distance, braking altitude, ...) may be (N,) arrays too (the
-    envelope sweeps); ``mission.kind`` is common to the batch.  Each member runs the
+    Batch form: the state is the (N, N_GUIDANCE_STATE) matrix of the members' state vectors
+    (:meth:`initial_batch_state`; :func:`batch_state_of` names its columns; a GuidanceState
+    of (N,) arrays is taken too), the navigation estimate's leaves are (N,) arrays, and the
+    mission's numbers (speed, altitude, distance, braking altitude, ...) may be (N,) arrays
+    too (the envelope sweeps); ``mission.kind`` is common to the batch.  Each member runs the
     kernel of a single run (:func:`guidance_step_members`), so it follows its own phase.
     """
 
@@ -619,13 +625,15 @@ class Guidance:
         m = self.model.vehicle.mass_initial_kg
         return GuidanceState(ASCENT, 0.0, vyd0, False, None, m, 0.0, 0.0, 0.0, 0.0, vyd0)
 
-    def initial_batch_state(self, members: int, vyd0: float = 0.1) -> GuidanceState:
-        """The initial state of ``members`` members, leaves of shape (N,)."""
+    def initial_batch_state(self, members: int, vyd0: float = 0.1) -> np.ndarray:
+        """The initial state of ``members`` members: the (N, N_GUIDANCE_STATE) matrix of their state
+        vectors (:func:`state_vector` rows; :func:`batch_state_of` names its columns)."""
         m = self.model.vehicle.mass_initial_kg
         z = np.zeros(members)
-        return GuidanceState(np.full(members, ASCENT), z, np.full(members, vyd0), np.zeros(members, dtype=bool),
-                             None, np.array(np.broadcast_to(np.asarray(m, dtype=float), (members,))),
-                             z.copy(), z.copy(), z.copy(), z.copy(), np.full(members, vyd0), z.copy(), z.copy())
+        st = GuidanceState(np.full(members, ASCENT), z, np.full(members, vyd0), np.zeros(members, dtype=bool),
+                           None, np.array(np.broadcast_to(np.asarray(m, dtype=float), (members,))),
+                           z, z, z, z, np.full(members, vyd0), z, z)
+        return batch_state_matrix(st, members)
 
     def advance_and_reference(self, st: GuidanceState, position, velocity) -> GuidanceState:
         """The phase manager and the reference shaping of one tick (single run), as :meth:`step` runs
@@ -647,14 +655,14 @@ class Guidance:
             o = out.tolist()
             o[4] = int(o[4])
             return state_of(g), GuidanceOutput(*o)
-        n = next(np.size(v) for v in (*pos, *nav.velocity, st.vxd, gp[:, 0] if gp.ndim == 2 else 0.0)
-                 if np.ndim(v) > 0)
-        g = _batch_state_matrix(st, n)
+        n = next(np.size(v) for v in (*pos, *nav.velocity, gp[:, 0] if gp.ndim == 2 else 0.0) if np.ndim(v) > 0) \
+            if not isinstance(st, np.ndarray) else st.shape[0]
+        g = batch_state_matrix(st, n)  # a new matrix: the step stays pure
         navs = np.empty((n, len(NAV_FIELDS)))
         for i, v in enumerate((*pos, *nav.velocity, *nav.quaternion, *nav.body_rates)):
             navs[:, i] = v
         outs = np.empty((n, N_GUIDANCE_OUT))
         guidance_step_members(guidance_member_params(self, n), member_params(self.model, n), g, navs, outs)
         c = outs.T
-        return _batch_state_of(g), GuidanceOutput(c[0], c[1], c[2], c[3], c[4].astype(np.int64), c[5], c[6], c[7],
+        return g, GuidanceOutput(c[0], c[1], c[2], c[3], c[4].astype(np.int64), c[5], c[6], c[7],
                                                   c[8], c[9])

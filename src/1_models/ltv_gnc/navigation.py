@@ -86,8 +86,9 @@ class Navigator:
 
     def step(self, t, state: NavState, readings, rng=None) -> tuple[NavState, NavEstimate]:
         """One filter update (:func:`navigation_step_of`).  Works on floats and, for the batch engine,
-        on (N,) arrays (``initialised`` then an (N,) bool array): each member runs the kernel of a
-        single run (:func:`navigation_step_members`)."""
+        on readings of (N,) arrays: the state is then the (N, N_NAV_STATE) matrix of the members' state
+        vectors (:meth:`initial_batch_state`; a :class:`NavState` of (N,) arrays is taken too) and each
+        member runs the kernel of a single run (:func:`navigation_step_members`) on a new matrix."""
         pm, q, f = readings.position_m, readings.quaternion, readings.specific_force_mps2
         lp, lv = self.gain
         params = (lp, lv, self.period_s, self.gravity_mps2)
@@ -99,29 +100,35 @@ class Navigator:
             pos, vel = tuple(v[0:3]), tuple(v[3:6])
             new = NavState(pos, vel, tuple(v[6:9]), v[9] != 0.0)
             return new, NavEstimate(pos, vel, tuple(q), tuple(readings.body_rates_radps))
-        n = q[0].shape[0]
-        nv = np.empty((n, N_NAV_STATE))
-        for i, c in enumerate((*state.position, *state.velocity, *state.accel, state.initialised)):
-            nv[:, i] = c
-        meas = np.zeros((n, 10))
-        for i, c in enumerate((*q, *f, *(pm if pm is not None else ()))):
+        nv = batch_state_matrix(state, q[0].shape[0])  # a new matrix: the step stays pure
+        meas = np.empty((nv.shape[0], 10))
+        for i, c in enumerate((*q, *f, *(pm if pm is not None else (0.0, 0.0, 0.0)))):
             meas[:, i] = c
         navigation_step_members(params, nv, meas, pm is not None)
         c = nv.T
-        pos, vel = (c[0], c[1], c[2]), (c[3], c[4], c[5])
-        new = NavState(pos, vel, (c[6], c[7], c[8]), c[9] != 0.0)
-        return new, NavEstimate(pos, vel, tuple(q), tuple(readings.body_rates_radps))
+        return nv, NavEstimate((c[0], c[1], c[2]), (c[3], c[4], c[5]), tuple(q), tuple(readings.body_rates_radps))
 
-    def initial_batch_state(self, members: int) -> NavState:
-        """The initial state of ``members`` members, leaves of shape (N,)."""
-        z = np.zeros(members)
-        return NavState((z, z.copy(), z.copy()), tuple(np.full(members, float(v)) for v in self.initial_velocity),
-                        (z.copy(), z.copy(), z.copy()), np.zeros(members, dtype=bool))
+    def initial_batch_state(self, members: int) -> np.ndarray:
+        """The initial state of ``members`` members: the (N, N_NAV_STATE) matrix of their state vectors."""
+        nv = np.zeros((members, N_NAV_STATE))
+        nv[:, 3:6] = [float(v) for v in self.initial_velocity]
+        return nv
 
 
 NAV_STATE_FIELDS = ("x", "y", "z", "vx", "vy", "vz", "ax", "ay", "az", "initialised")
 """The filter state as a vector (:class:`NavState`; ``initialised`` 0/1)."""
 N_NAV_STATE = len(NAV_STATE_FIELDS)
+
+
+def batch_state_matrix(state, n: int) -> np.ndarray:
+    """A new (n, N_NAV_STATE) matrix of the members' state vectors, from the batch state (that matrix)
+    or from a :class:`NavState` whose leaves are (n,) arrays."""
+    if isinstance(state, np.ndarray):
+        return state.copy()
+    nv = np.empty((n, N_NAV_STATE))
+    for i, c in enumerate((*state.position, *state.velocity, *state.accel, state.initialised)):
+        nv[:, i] = c
+    return nv
 
 
 @kernel
