@@ -61,13 +61,17 @@ def test_campaign_is_reproducible_and_independent_of_batch_size(tmp_path):
 
 
 def test_campaign_is_independent_of_the_worker_count(tmp_path, monkeypatch):
-    _, csv1, _ = campaign(tmp_path, "w1", runs=5, workers=1, batch_size=5)
-    # forked workers; three chunks for two workers: the first free worker flies the third
-    _, csv2, _ = campaign(tmp_path, "w2", runs=5, workers=2, batch_size=2)
+    from ltv_engines.batch import SCALAR_BELOW
+
+    runs, size = 2 * SCALAR_BELOW + 3, SCALAR_BELOW
+    _, csv1, _ = campaign(tmp_path, "w1", runs=runs, workers=1, batch_size=runs)
+    # forked workers; three chunks for two workers (two batches and one flown member by member):
+    # the first free worker flies the third
+    _, csv2, _ = campaign(tmp_path, "w2", runs=runs, workers=2, batch_size=size)
     assert csv1 == csv2
     pytest.importorskip("distributed")
     monkeypatch.setattr(mc, "forking_available", lambda: False)  # a Dask LocalCluster, as where fork is not
-    _, csv3, _ = campaign(tmp_path, "w3", runs=5, workers=2, batch_size=3)
+    _, csv3, _ = campaign(tmp_path, "w3", runs=runs, workers=2, batch_size=size)
     assert csv1 == csv3
 
 
@@ -95,15 +99,33 @@ def test_a_failing_forked_worker_stops_the_campaign_and_leaves_nothing(tmp_path,
 
     monkeypatch.setattr(mc, "fly_chunk", _failing_chunk(how))
     out = tmp_path / "c"
+    others = set(multiprocessing.active_children())  # e.g. a LocalCluster of an earlier test still closing
     with pytest.raises(mc.WorkerError, match=message):
         mc.run_campaign(short_cfg(), 6, 1, out, workers=2, batch_size=2, progress=False, plots=False,
                         print_table=False)
     assert not out.exists()  # no half folder
-    assert multiprocessing.active_children() == []  # no worker left behind
+    assert set(multiprocessing.active_children()) <= others  # no worker of this campaign left behind
+
+
+def _children(pid: int) -> list[str]:
+    try:
+        return Path(f"/proc/{pid}/task/{pid}/children").read_text().split()
+    except OSError:  # the process is gone
+        return []
+
+
+def _running(pid: str) -> bool:
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().split()[2] not in ("Z", "X")
+    except OSError:
+        return False
 
 
 @pytest.mark.skipif(not mc.forking_available(), reason="forked workers: Linux")
-def test_ctrl_c_stops_the_forked_workers_and_leaves_no_folder(tmp_path):
+@pytest.mark.parametrize("signum", ["SIGINT", "SIGKILL"])
+def test_ctrl_c_or_a_killed_campaign_leaves_no_worker_and_ctrl_c_no_folder(tmp_path, signum):
+    """Ctrl-C goes to the terminal's whole process group (the workers ignore it, the campaign stops
+    them); a campaign killed outright takes its workers with it."""
     import os
     import signal
     import subprocess
@@ -111,27 +133,28 @@ def test_ctrl_c_stops_the_forked_workers_and_leaves_no_folder(tmp_path):
     import time
 
     out = tmp_path / "c"
-    env = dict(os.environ, PYTHONUNBUFFERED="1")
     proc = subprocess.Popen([sys.executable, "-m", "ltv.cli", "mc", str(CASE1), "--runs", "400", "--workers", "2",
-                             "--out", str(out), "--no-plots"], cwd=ROOT, env=env,
+                             "--out", str(out), "--no-plots"], cwd=ROOT, start_new_session=True,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    children_file = Path(f"/proc/{proc.pid}/task/{proc.pid}/children")
     deadline, children = time.monotonic() + 120.0, []
-    while time.monotonic() < deadline and proc.poll() is None:
-        children = children_file.read_text().split() if children_file.exists() else []
-        if len(children) >= 2:
-            break
+    while time.monotonic() < deadline and proc.poll() is None and len(children) < 2:
+        children = _children(proc.pid)
         time.sleep(0.05)
     assert len(children) >= 2, "the two workers should be flying"
-    time.sleep(1.0)  # flying
-    proc.send_signal(signal.SIGINT)
-    _, err = proc.communicate(timeout=60)
-    assert proc.returncode == 130, err
-    assert "interrupted" in err and "Traceback" not in err
-    assert not out.exists()
-    for pid in children:  # gone, not orphaned (a zombie is reaped by init: check it is not running)
-        stat = Path(f"/proc/{pid}/stat")
-        assert not stat.exists() or stat.read_text().split()[2] in ("Z", "X"), pid
+    time.sleep(1.0)  # flying (a chunk of 200 members takes several seconds)
+    if signum == "SIGINT":
+        os.killpg(proc.pid, signal.SIGINT)  # as a terminal sends Ctrl-C
+        _, err = proc.communicate(timeout=60)
+        assert proc.returncode == 130, err
+        assert "interrupted" in err and "Traceback" not in err
+        assert not out.exists()
+    else:
+        proc.kill()
+        proc.communicate(timeout=60)
+    deadline = time.monotonic() + 3.0  # (a worker left alone would fly on for seconds)
+    while time.monotonic() < deadline and any(_running(pid) for pid in children):
+        time.sleep(0.05)
+    assert not any(_running(pid) for pid in children), children
 
 
 def test_inprocess_engine_gives_the_batch_rows(tmp_path, monkeypatch):

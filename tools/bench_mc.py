@@ -8,8 +8,8 @@ Measures
     only; those numbers then differ in the last bits from the batch engine);
   * a ``--runs``-member campaign of case 1 (sensor noise and dispersions on) with
     the batch engine for each worker count of ``--workers`` (1: in this process;
-    more: a Dask LocalCluster of that many processes, one chunk per worker),
-    cluster start included;
+    more: that many worker processes forked from it once the kernels are loaded,
+    one chunk per worker), the workers' start included;
   * the batch engine's cost per member and tick for a few batch sizes.
 
     .venv/bin/python tools/bench_mc.py [--runs 500] [--workers 1,2] [--json out.json]

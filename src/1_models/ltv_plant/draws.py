@@ -18,7 +18,8 @@ generators do: one per block and member, discarded after the flight).
 
 The block is member-major, (N, steps, per_step): each member's numbers are written in place
 into its own contiguous row by the block's :data:`Fill` (no per-member array, no transposing
-copy), and a step is served as the (per_step, N) view of column ``step``.
+copy per refill), and a step is served as a (per_step, N) array: column ``step`` of the block,
+copied to contiguous rows (the blocks' arithmetic on it runs faster so).
 """
 from __future__ import annotations
 

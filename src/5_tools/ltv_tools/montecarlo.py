@@ -15,9 +15,10 @@ A campaign of ``runs`` members of a scenario, campaign seed ``S``:
   (uniform, +-1/60 deg attitude, +-0.3 m position, from the scenario's ``sensors``).
 
 Engines: ``batch`` (members flown together by :mod:`ltv_engines.batch`, in chunks of
-``batch_size``, the chunks spread over Dask workers -- a ``LocalCluster`` of
-``workers`` processes, or an existing cluster at ``scheduler``; with one local worker
-the chunks are flown in this process), ``inprocess`` (the same chunks, each member
+``batch_size``, the chunks spread over workers: ``workers`` processes forked from this one
+once it has loaded the compiled kernels (on Linux; a Dask ``LocalCluster`` elsewhere), or
+the workers of an existing Dask cluster at ``scheduler``; with one local worker the chunks
+are flown in this process), ``inprocess`` (the same chunks, each member
 flown by the scalar engine :func:`ltv_engines.inprocess.fly`) and ``ros`` (each member flown
 through the node graph by :func:`ltv_engines.orchestrator.run_graph`, ``workers`` graphs
 at a time, each on its own ROS_DOMAIN_ID, its run folder under ``ros/``).  The rows
@@ -42,6 +43,7 @@ import csv
 import io
 import json
 import math
+import os
 import shutil
 import sys
 import time
@@ -492,22 +494,46 @@ def forking_available() -> bool:
 
 
 def load_kernels(cfg: dict, engine: str) -> None:
-    """Load the compiled kernels the chunks run (:mod:`ltv_plant.jit`) in this process, by flying
-    ``batch.SCALAR_BELOW`` members (a batch) for a tenth of a second; nothing is kept."""
+    """Load the compiled kernels the chunks run (:mod:`ltv_plant.jit`) in this process, by flying a
+    tenth of a second of ``batch.SCALAR_BELOW`` members (the member loops) and of one member (the
+    single-state kernels of the smaller chunks); nothing is kept."""
     from ltv_engines.batch import SCALAR_BELOW
 
     warm = copy.deepcopy(cfg)
     warm.setdefault("run", {})["timeout_s"] = 0.1
-    fly_chunk(warm, 0, range(SCALAR_BELOW if engine == "batch" else 1), engine, progress=lambda c, t: None)
+    for members in ((range(SCALAR_BELOW), range(1)) if engine == "batch" else (range(1),)):
+        fly_chunk(warm, 0, members, engine, progress=lambda c, t: None)
 
 
-def _forked_worker(conn, cfg: dict, seed: int, engine: str, trajectory_every: int) -> None:
+def _die_with_parent(parent_pid: int) -> None:
+    """Ask Linux to kill this (forked) process when the campaign process dies (PR_SET_PDEATHSIG), so
+    that no worker outlives a campaign killed by SIGKILL, SIGTERM or the OOM killer."""
+    import ctypes
+    import signal
+
+    try:
+        ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGKILL))  # PR_SET_PDEATHSIG = 1
+    except (OSError, AttributeError):
+        pass
+    if os.getppid() != parent_pid:  # the parent died before the request
+        os._exit(1)
+
+
+def _forked_worker(conn, inherited, parent_pid: int, cfg: dict, seed: int, engine: str,
+                   trajectory_every: int) -> None:
     """A forked worker: fly the chunks the campaign process sends ((chunk id, members); None: stop) and
-    send back ("progress", chunk, t), ("done", chunk, part) or ("error", chunk, traceback)."""
+    send back ("progress", chunk, t), ("done", chunk, part) or ("error", chunk, traceback).
+
+    ``inherited``: the campaign process's ends of the workers' pipes, which fork copied into this
+    process; closed here, so that this worker sees the end of its pipe when the campaign is gone."""
     import signal
     import traceback
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the campaign process's to handle
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})  # (blocked by the parent around the fork)
+    _die_with_parent(parent_pid)
+    for c in inherited:
+        c.close()
     last = [0.0]
 
     def progress(chunk_id, t):
@@ -528,7 +554,7 @@ def _forked_worker(conn, cfg: dict, seed: int, engine: str, trajectory_every: in
                 conn.send(("error", cid, traceback.format_exc()))
                 return
             conn.send(("done", cid, part))
-    except (EOFError, BrokenPipeError):  # the campaign process is gone
+    except (EOFError, OSError):  # the campaign process is gone
         return
 
 
@@ -536,9 +562,12 @@ def _run_forked(cfg, seed, runs, batch_size, engine, trajectory_every, stream, b
     """The chunks flown by ``workers`` processes forked from this one, each given the next chunk when
     it is free.  The kernels are loaded here first (:func:`load_kernels`), so the workers start
     flying at once: no cluster to start, no interpreter, imports or kernels to load per worker.
-    A worker that raises or dies stops the campaign (:class:`WorkerError`); on any exit, Ctrl-C
-    included, the workers are stopped before this returns."""
+
+    A worker that raises or dies stops the campaign (:class:`WorkerError`; a Dask cluster would fly
+    the chunk again elsewhere, a local campaign reports it); on any exit, Ctrl-C included, the
+    workers are stopped before this returns, and they die with this process if it is killed."""
     import multiprocessing
+    import signal
     from multiprocessing.connection import wait
 
     ctx = multiprocessing.get_context("fork")
@@ -549,17 +578,31 @@ def _run_forked(cfg, seed, runs, batch_size, engine, trajectory_every, stream, b
     sys.stderr.flush()
     slots = []  # [process, connection, chunk in flight or None]
     finished = False
+
+    def send(slot, msg):
+        try:
+            slot[1].send(msg)
+        except OSError:  # the worker is gone (killed between two chunks)
+            slot[0].join(timeout=1.0)
+            raise WorkerError(f"a campaign worker (pid {slot[0].pid}) died (exit code {slot[0].exitcode})") from None
+
     try:
         for _ in range(min(workers, len(todo))):
             ours, theirs = ctx.Pipe()
-            proc = ctx.Process(target=_forked_worker, args=(theirs, cfg, seed, engine, trajectory_every),
-                               daemon=True)
-            proc.start()
+            inherited = [slot[1] for slot in slots] + [ours]
+            proc = ctx.Process(target=_forked_worker, daemon=True,
+                               args=(theirs, inherited, os.getpid(), cfg, seed, engine, trajectory_every))
+            # a Ctrl-C during the fork waits for the worker to ignore it (it is this process's to handle)
+            signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+            try:
+                proc.start()
+            finally:
+                signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
             theirs.close()
             slots.append([proc, ours, None])
         for slot in slots:
             slot[2] = todo.pop()
-            slot[1].send(slot[2])
+            send(slot, slot[2])
         while any(slot[2] is not None for slot in slots):
             busy = {slot[1]: slot for slot in slots if slot[2] is not None}
             for conn in wait(list(busy), timeout=1.0):
@@ -568,9 +611,8 @@ def _run_forked(cfg, seed, runs, batch_size, engine, trajectory_every, stream, b
                     kind, cid, value = conn.recv()
                 except (EOFError, OSError):
                     slot[0].join(timeout=1.0)
-                    code = slot[0].exitcode
                     raise WorkerError(f"a campaign worker (pid {slot[0].pid}) died flying chunk {slot[2][0]} "
-                                      f"(exit code {code})") from None
+                                      f"(exit code {slot[0].exitcode})") from None
                 if kind == "progress":
                     bar.chunk_time(cid, value)
                     continue
@@ -579,7 +621,7 @@ def _run_forked(cfg, seed, runs, batch_size, engine, trajectory_every, stream, b
                 bar.chunk_time(cid, None)
                 _collect(stream, value, bar)
                 slot[2] = todo.pop() if todo else None
-                conn.send(slot[2])  # the next chunk, or None: stop
+                send(slot, slot[2])  # the next chunk, or None: stop
         finished = True
     finally:
         for proc, conn, _ in slots:

@@ -77,8 +77,8 @@ def add_parser(sub) -> None:
                    help="batch: members vectorised together (default); inprocess: one scalar flight after the "
                         "other; ros: every member through the ROS node graph (run.mcap each)")
     p.add_argument("--workers", type=int, default=None,
-                   help="Dask worker processes of the local cluster (batch/inprocess) or graphs flown at a time (ros); "
-                        "default 1 (no cluster)")
+                   help="worker processes on this machine (batch/inprocess: forked from this one once the kernels "
+                        "are loaded) or graphs flown at a time (ros); default 1 (the chunks flown in this process)")
     p.add_argument("--batch-size", type=int, default=None,
                    help="members per chunk (one chunk per task; default: runs/workers, at most 5000, chunks of equal size)")
     p.add_argument("--scheduler", metavar="ADDRESS", help="an existing Dask scheduler, e.g. tcp://host:8786")
