@@ -107,6 +107,34 @@ def test_a_failing_forked_worker_stops_the_campaign_and_leaves_nothing(tmp_path,
     assert set(multiprocessing.active_children()) <= others  # no worker of this campaign left behind
 
 
+@pytest.mark.skipif(not mc.forking_available(), reason="forked workers: Linux")
+def test_a_worker_killed_between_two_chunks_fails_the_cli_with_a_message(tmp_path, monkeypatch, capsys):
+    import os
+    import threading
+    import time
+
+    real_fly, real_collect, parent = mc.fly_chunk, mc._collect, os.getpid()
+
+    def fly_chunk(cfg, seed, members, engine="batch", trajectory_every=10, progress=None, chunk_id=0):
+        part = real_fly(cfg, seed, members, engine, trajectory_every, progress, chunk_id)
+        if chunk_id == 0 and os.getpid() != parent:
+            threading.Timer(0.2, os._exit, (9,)).start()  # killed once its chunk is sent
+        return part
+
+    def slow_collect(stream, part, bar):  # the campaign process writing the chunk meanwhile
+        time.sleep(1.0)
+        real_collect(stream, part, bar)
+
+    monkeypatch.setattr(mc, "fly_chunk", fly_chunk)
+    monkeypatch.setattr(mc, "_collect", slow_collect)
+    out = tmp_path / "c"
+    assert main(["mc", str(CASE1), *SHORT_SET, "--runs", "6", "--workers", "2", "--batch-size", "2", "--quiet",
+                 "--out", str(out)]) == 1
+    err = capsys.readouterr().err
+    assert "a campaign worker" in err and "died" in err and "Traceback" not in err
+    assert not out.exists()
+
+
 def _children(pid: int) -> list[str]:
     try:
         return Path(f"/proc/{pid}/task/{pid}/children").read_text().split()

@@ -53,9 +53,13 @@ def cmd_mc(args) -> int:
     from ltv.api import check_out_dir
 
     check_out_dir(out_dir)
-    summary = mc.run_campaign(cfg, args.runs, args.seed, out_dir, engine=args.engine, workers=args.workers,
-                              batch_size=args.batch_size, scheduler=args.scheduler, progress=not args.quiet,
-                              plots=not args.no_plots)
+    try:
+        summary = mc.run_campaign(cfg, args.runs, args.seed, out_dir, engine=args.engine, workers=args.workers,
+                                  batch_size=args.batch_size, scheduler=args.scheduler, progress=not args.quiet,
+                                  plots=not args.no_plots)
+    except mc.WorkerError as exc:  # nothing written: the campaign folder is removed
+        print(f"error: {exc}", file=sys.stderr)
+        return EXIT_FAILED
     print(f"campaign folder: {out_dir}")
     code = EXIT_OK
     if apply_gates is not None and (getattr(args, "assertions", None) or getattr(args, "junit", None)):
