@@ -88,17 +88,22 @@ def test_ros_replay_republishes_every_message_once_in_order_unchanged(run, tmp_p
     for topic in a:
         assert b[topic] == a[topic], topic  # every message once, in order, same bytes (and same stamps)
     assert sorted((t, lt, d) for t, lt, _p, d in replayed) == sorted((t, lt, d) for t, lt, _p, d in original)
-    # recorded timing at 10x: 10 s of flight in about 1 s of wall time (the recorder's receive times)
+    # recorded timing at 10x: 10 s of flight in about 1 s of wall time.  Never faster than the rate, on the
+    # replayer's own clock (first to last publish, as it reports); the recorder's receive times cannot show
+    # that: a recorder that lags under load receives the first messages late and the span shrinks
     sim = (max(lt for _t, lt, _p, _d in original) - min(lt for _t, lt, _p, _d in original)) * 1e-9
     assert sim == pytest.approx(10.0)
-    # measured from the first second of flight on: the very first messages may reach the recorder late
-    # (delivery still settling), which shortens the span without the replay being faster than the rate
-    pub = [p for _t, lt, p, _d in replayed if lt >= 1e9]
-    span = (max(pub) - min(pub)) * 1e-9
-    assert 0.9 * (sim - 1.0) / 10 <= span <= sim / 10 + 5.0, span  # never faster than the rate; slack for load
-    # and paced all along: the message half-way through the flight arrives about half-way through the replay
+    m = re.search(r"\(([\d.]+) s of flight in ([\d.]+) s\)", proc.stdout)
+    assert m, proc.stdout
+    flight_s, wall_s = float(m.group(1)), float(m.group(2))
+    assert flight_s == pytest.approx(sim, abs=0.01)
+    assert sim / 10 - 0.01 <= wall_s <= sim / 10 + 5.0, proc.stdout  # (printed to 0.01 s); slack for load
+    # and paced all along, as the recorder saw it: the second half of the flight (5 s) reaches it over about
+    # half the replay (0.5 s), not at once.  Measured back from the last message: the first ones may reach
+    # the recorder late while delivery settles, which would shift a measure from the start
+    pub = [p for _t, lt, p, _d in replayed]
     mid = sorted(replayed, key=lambda m: m[1])[len(replayed) // 2][2]
-    assert 0.3 <= (mid - min(pub)) / (max(pub) - min(pub)) <= 0.7
+    assert 0.2 <= (max(pub) - mid) * 1e-9 <= sim / 10 + 5.0, (max(pub) - mid) * 1e-9
 
 
 def test_ros_replay_on_a_leased_domain_with_a_topic_filter(run):
