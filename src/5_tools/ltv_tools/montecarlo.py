@@ -232,6 +232,23 @@ def fly_chunk(cfg: dict, campaign_seed: int, members: Sequence[int], engine: str
     return out
 
 
+PROGRESS_PERIOD_S = 0.5
+"""A worker reports a chunk's progress at most this often."""
+
+
+def throttled_progress(report: Callable) -> Callable:
+    """``progress(chunk_id, t)`` calling ``report(chunk_id, t)`` at most every PROGRESS_PERIOD_S of wall time."""
+    last = [0.0]
+
+    def progress(chunk_id, t):
+        now = time.monotonic()
+        if now - last[0] > PROGRESS_PERIOD_S:
+            last[0] = now
+            report(chunk_id, float(t))
+
+    return progress
+
+
 def _worker_progress():
     try:
         from distributed import get_worker
@@ -239,18 +256,14 @@ def _worker_progress():
         worker = get_worker()
     except (ImportError, ValueError):
         return None
-    last = [0.0]
 
     def publish(chunk_id, t):
-        now = time.monotonic()
-        if now - last[0] > 0.5:
-            last[0] = now
-            try:
-                worker.log_event(PROGRESS_TOPIC, {"chunk": chunk_id, "t": float(t)})
-            except Exception:  # progress is best effort
-                pass
+        try:
+            worker.log_event(PROGRESS_TOPIC, {"chunk": chunk_id, "t": t})
+        except Exception:  # progress is best effort
+            pass
 
-    return publish
+    return throttled_progress(publish)
 
 
 def fly_member_ros(cfg: dict, campaign_seed: int, member: int, run_dir: Path, progress=None) -> tuple[dict, dict]:
@@ -534,14 +547,7 @@ def _forked_worker(conn, inherited, parent_pid: int, cfg: dict, seed: int, engin
     _die_with_parent(parent_pid)
     for c in inherited:
         c.close()
-    last = [0.0]
-
-    def progress(chunk_id, t):
-        now = time.monotonic()
-        if now - last[0] > 0.5:
-            last[0] = now
-            conn.send(("progress", chunk_id, float(t)))
-
+    progress = throttled_progress(lambda chunk_id, t: conn.send(("progress", chunk_id, t)))
     try:
         while True:
             msg = conn.recv()
