@@ -179,6 +179,10 @@ def test_the_batch_gnc_states_are_the_single_runs_state_vectors_member_by_member
     batch_gnc = stack(systems).gnc
     state_b = batch_gnc.initial_batch_state(3)
     states = [s.gnc.initial_state() for s in systems]
+    for i, st in enumerate(states):  # the initial matrices are the single runs' initial vectors
+        assert state_b.guidance[i].tolist() == state_vector(st.guidance).tolist()
+        nav = st.nav
+        assert state_b.nav[i].tolist() == [*nav.position, *nav.velocity, *nav.accel, float(nav.initialised)]
     rng = np.random.default_rng(0)
     for k in range(6):
         pos, q = rng.normal(size=(3, 3)) + [[0.0], [5.0 * k], [0.0]], rng.normal(size=(4, 3))

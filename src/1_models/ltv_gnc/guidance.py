@@ -546,24 +546,6 @@ def state_of(g) -> GuidanceState:
     return GuidanceState(int(v[0]), v[1], v[2], v[3] != 0.0, trim, v[4], v[5], v[6], v[7], v[8], v[9], v[10], v[11])
 
 
-def batch_state_matrix(st, n: int) -> np.ndarray:
-    """A new (n, N_GUIDANCE_STATE) matrix of the members' state vectors, from the batch state (that
-    matrix) or from a :class:`GuidanceState` whose leaves are (n,) arrays."""
-    if isinstance(st, np.ndarray):
-        return st.copy()
-    g = np.zeros((n, N_GUIDANCE_STATE))
-    for i, v in enumerate((st.phase, st.vxd, st.vyd, st.stopping, st.mass_estimate, st.last_throttle, st.y_ref,
-                           st.x_ref, st.vx_ref, st.vyd_plan, st.z_ref, st.vz_ref)):
-        g[:, i] = v
-    tr = st.trim
-    if tr is not None:
-        g[:, G_HAS_TRIM] = 1.0
-        for i, v in zip(range(G_TRIM_Q3, N_GUIDANCE_STATE), (tr.q3, tr.q4, tr.throttle, tr.gimbal_n_rad, tr.pitch_rad,
-                                                             tr.converged, tr.iterations)):
-            g[:, i] = v
-    return g
-
-
 def batch_state_of(g: np.ndarray) -> GuidanceState:
     """The :class:`GuidanceState` (leaves of shape (N,)) of the batch state matrix ``g``."""
     c = g.T
@@ -597,8 +579,8 @@ class Guidance:
     (:func:`guidance_params`) and of the state (:func:`state_vector`).
 
     Batch form: the state is the (N, N_GUIDANCE_STATE) matrix of the members' state vectors
-    (:meth:`initial_batch_state`; :func:`batch_state_of` names its columns; a GuidanceState
-    of (N,) arrays is taken too), the navigation estimate's leaves are (N,) arrays, and the
+    (:meth:`initial_batch_state`; :func:`batch_state_of` names its columns), the navigation
+    estimate's leaves are (N,) arrays, and the
     mission's numbers (speed, altitude, distance, braking altitude, ...) may be (N,) arrays
     too (the envelope sweeps); ``mission.kind`` is common to the batch.  Each member runs the
     kernel of a single run (:func:`guidance_step_members`), so it follows its own phase.
@@ -628,12 +610,11 @@ class Guidance:
     def initial_batch_state(self, members: int, vyd0: float = 0.1) -> np.ndarray:
         """The initial state of ``members`` members: the (N, N_GUIDANCE_STATE) matrix of their state
         vectors (:func:`state_vector` rows; :func:`batch_state_of` names its columns)."""
-        m = self.model.vehicle.mass_initial_kg
-        z = np.zeros(members)
-        st = GuidanceState(np.full(members, ASCENT), z, np.full(members, vyd0), np.zeros(members, dtype=bool),
-                           None, np.array(np.broadcast_to(np.asarray(m, dtype=float), (members,))),
-                           z, z, z, z, np.full(members, vyd0), z, z)
-        return batch_state_matrix(st, members)
+        g = np.zeros((members, N_GUIDANCE_STATE))  # initial_state's vector: zeros (no trim yet) but these
+        g[:, G_PHASE] = ASCENT
+        g[:, G_VYD] = g[:, G_VYD_PLAN] = vyd0
+        g[:, G_MASS] = self.model.vehicle.mass_initial_kg  # (N,) when the mass is dispersed
+        return g
 
     def advance_and_reference(self, st: GuidanceState, position, velocity) -> GuidanceState:
         """The phase manager and the reference shaping of one tick (single run), as :meth:`step` runs
@@ -655,9 +636,8 @@ class Guidance:
             o = out.tolist()
             o[4] = int(o[4])
             return state_of(g), GuidanceOutput(*o)
-        n = next(np.size(v) for v in (*pos, *nav.velocity, gp[:, 0] if gp.ndim == 2 else 0.0) if np.ndim(v) > 0) \
-            if not isinstance(st, np.ndarray) else st.shape[0]
-        g = batch_state_matrix(st, n)  # a new matrix: the step stays pure
+        g = st.copy()  # a new matrix: the step stays pure
+        n = g.shape[0]
         navs = np.empty((n, len(NAV_FIELDS)))
         for i, v in enumerate((*pos, *nav.velocity, *nav.quaternion, *nav.body_rates)):
             navs[:, i] = v

@@ -87,8 +87,8 @@ class Navigator:
     def step(self, t, state: NavState, readings, rng=None) -> tuple[NavState, NavEstimate]:
         """One filter update (:func:`navigation_step_of`).  Works on floats and, for the batch engine,
         on readings of (N,) arrays: the state is then the (N, N_NAV_STATE) matrix of the members' state
-        vectors (:meth:`initial_batch_state`; a :class:`NavState` of (N,) arrays is taken too) and each
-        member runs the kernel of a single run (:func:`navigation_step_members`) on a new matrix."""
+        vectors (:meth:`initial_batch_state`) and each member runs the kernel of a single run
+        (:func:`navigation_step_members`) on a new matrix."""
         pm, q, f = readings.position_m, readings.quaternion, readings.specific_force_mps2
         lp, lv = self.gain
         params = (lp, lv, self.period_s, self.gravity_mps2)
@@ -100,7 +100,7 @@ class Navigator:
             pos, vel = tuple(v[0:3]), tuple(v[3:6])
             new = NavState(pos, vel, tuple(v[6:9]), v[9] != 0.0)
             return new, NavEstimate(pos, vel, tuple(q), tuple(readings.body_rates_radps))
-        nv = batch_state_matrix(state, q[0].shape[0])  # a new matrix: the step stays pure
+        nv = state.copy()  # a new matrix: the step stays pure
         meas = np.empty((nv.shape[0], 10))
         for i, c in enumerate((*q, *f, *(pm if pm is not None else (0.0, 0.0, 0.0)))):
             meas[:, i] = c
@@ -118,17 +118,6 @@ class Navigator:
 NAV_STATE_FIELDS = ("x", "y", "z", "vx", "vy", "vz", "ax", "ay", "az", "initialised")
 """The filter state as a vector (:class:`NavState`; ``initialised`` 0/1)."""
 N_NAV_STATE = len(NAV_STATE_FIELDS)
-
-
-def batch_state_matrix(state, n: int) -> np.ndarray:
-    """A new (n, N_NAV_STATE) matrix of the members' state vectors, from the batch state (that matrix)
-    or from a :class:`NavState` whose leaves are (n,) arrays."""
-    if isinstance(state, np.ndarray):
-        return state.copy()
-    nv = np.empty((n, N_NAV_STATE))
-    for i, c in enumerate((*state.position, *state.velocity, *state.accel, state.initialised)):
-        nv[:, i] = c
-    return nv
 
 
 @kernel
