@@ -13,7 +13,10 @@ inside any callback on the critical path is message transport and executor
 overhead (DDS delivery, waking the next process).
 
 ``--realtime`` instead flies the real-time mode (the scenario's mission at 60 m, about 21 s of
-wall time per run) and prints every node's timer jitter, the GNC's against its goal.
+wall time per run) and prints every node's timer jitter, the GNC's against its goal.  After each
+flight it measures this machine's floor: the jitter of one bare process paced at the GNC's period
+by the graph's own pacer (``run_paced``, no ROS, no work per tick), so that a missed goal can be
+told apart from a host that does not keep a lone sleeping process on time (a VM's CPU steal).
 """
 from __future__ import annotations
 
@@ -22,6 +25,7 @@ import json
 import subprocess
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 from bench_goals import verdict  # tools/, the script's folder
@@ -68,8 +72,27 @@ def fly(scenario: str, label: str, run: int, gnc_cmd: str | None = None) -> floa
     return rtf
 
 
+class _SleepOnly:
+    """Stands in for an executor with no callbacks: ``spin_once`` just waits."""
+
+    @staticmethod
+    def spin_once(timeout_sec: float) -> None:
+        time.sleep(timeout_sec)
+
+
+def machine_floor(period_s: float, seconds: float = 5.0) -> dict:
+    """The jitter of a bare process paced by ``run_paced`` at ``period_s`` for ``seconds``:
+    what this host gives a node before any message, callback or other process is involved."""
+    from ltv_nodes.runtime import TimingStats, run_paced
+
+    stats, ticks = TimingStats(period_s), int(seconds / period_s)
+    run_paced(_SleepOnly(), period_s, lambda: stats.tick(), lambda: len(stats.periods) >= ticks)
+    return stats.report()
+
+
 def realtime(scenario: str, runs: int) -> None:
-    """Real-time mode flights (a 60 m hop); prints the jitter of each node's period, p99 of the GNC vs the goal."""
+    """Real-time mode flights (a 60 m hop); prints the jitter of each node's period, p99 of the GNC vs the goal,
+    and after each flight the machine's floor (:func:`machine_floor`) at the GNC's period."""
     for run in range(1, runs + 1):
         with tempfile.TemporaryDirectory() as tmp:
             out = Path(tmp) / "run"
@@ -82,6 +105,10 @@ def realtime(scenario: str, runs: int) -> None:
             f"{v['missed_deadlines']} missed" for n, v in timing.items()))
         print(f"  GNC jitter p99 {timing['gnc']['jitter_p99_ms']:.2f} ms "
               f"{verdict('real-time GNC jitter p99 ms', timing['gnc']['jitter_p99_ms'])}")
+        floor = machine_floor(timing["gnc"]["period_s"])
+        print(f"  machine floor right after (one bare paced process, {floor['samples']} periods of "
+              f"{1e3 * floor['period_s']:.0f} ms, no ROS): p50 {floor['jitter_p50_ms']:.2f} "
+              f"p99 {floor['jitter_p99_ms']:.2f} max {floor['jitter_max_ms']:.2f} ms")
 
 
 def main() -> int:
