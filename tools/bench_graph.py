@@ -60,7 +60,8 @@ def fly(scenario: str, label: str, run: int, gnc_cmd: str | None = None) -> floa
           f"{rtf:.1f}x real time ({ticks} ticks, {per_tick(wall):.3f} ms/tick); "
           f"whole command incl. start-up and shutdown {s['graph_wall_time_s']:.1f} s")
     rows = [("plant physics (RK4, 2 substeps)", plant["physics_s"]),
-            ("plant publish (clock, truth, pose)", plant["publish_s"])]
+            ("plant publish (truth, pose, clock)", plant["publish_s"]),
+            ("plant graph monitor (intrusion check)", plant.get("monitor_s", 0.0))]
     for name in ("sensors", "gnc", "rcs", "recorder"):
         if name in nodes:  # an external GNC measures nothing for us: it is in the remainder
             rows.append((f"{name} callbacks", nodes[name]["busy_s"]))

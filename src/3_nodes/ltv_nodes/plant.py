@@ -42,6 +42,8 @@ EXTERNAL_GRACE_S = contract.EXTERNAL_GRACE_S
 COMMAND_FIELDS = ("throttle_cmd", "gimbal_n_cmd", "gimbal_m_cmd")
 WIND_SPAN = WIND.span("wind_x", "wind_z")
 THRUSTER_SPAN = THRUSTERS.span("thruster_1", "thruster_4")
+FULL_GRAPH_PERIOD_S = 1.0
+"""The graph monitor reads the whole graph at least this often (wall seconds), counts or not."""
 PHASE = STATUS.index("phase")
 
 
@@ -68,6 +70,10 @@ class PlantNode(LtvNode):
         self.foreign_endpoints: list[dict] = []
         self.extra_subscribers: list[dict] = []
         self._next_monitor = 0.0
+        self._counts_seen: tuple[int, ...] | None = None  # the endpoint counts when the graph was last read
+        self._next_full_graph = 0.0
+        self.monitor_s = 0.0  # wall time in the graph monitor's queries
+        self.full_graph_queries = 0
         self.plant = self.system.plant
         self.plant.prepare()  # the compiled kernels loaded before the flight, not at its first tick
         gmax = self.plant.model.actuators.gimbal_max_rad
@@ -332,18 +338,35 @@ class PlantNode(LtvNode):
             self.abort_reason = f"intrusion: node {node} publishes on {topic} (t = {t:.2f} s)"
             self.get_logger().error("plant: " + self.abort_reason + "; stopping the flight")
 
+    def endpoint_counts(self) -> tuple[int, ...]:
+        """How many publishers and subscribers each contract data topic has (a cheap graph query)."""
+        return tuple(n for t in contract.DATA_TOPICS
+                     for n in (self.count_publishers(t.name), self.count_subscribers(t.name)))
+
     def monitor(self, force: bool = False) -> bool:
         """Compare the graph with the endpoints fixed at the handshake (every monitor_period_s of wall
-        time); True when the flight must stop (an intrusion)."""
+        time); True when the flight must stop (an intrusion).
+
+        Every period the endpoints are counted; the whole graph (every endpoint's node and GID, ~10x
+        the cost, and the plant waits while it is read) is read when a count has changed since it was
+        last read, and at least every FULL_GRAPH_PERIOD_S (an endpoint replaced by another between two
+        periods leaves the counts as they were)."""
         now = time.monotonic()
         if self.endpoints is None or (not force and now < self._next_monitor):
             return self.intrusion is not None
         self._next_monitor = now + self.monitor_period_s
         try:
+            counts = self.endpoint_counts()
+            if not force and counts == self._counts_seen and now < self._next_full_graph:
+                self.monitor_s += time.monotonic() - now
+                return self.intrusion is not None
             g = self.graph()
         except Exception as exc:  # noqa: BLE001 - the graph query must not kill the plant
             self.get_logger().warning(f"plant: graph query failed: {exc!r}")
             return self.intrusion is not None
+        self._counts_seen, self._next_full_graph = counts, now + FULL_GRAPH_PERIOD_S
+        self.monitor_s += time.monotonic() - now
+        self.full_graph_queries += 1
         for name, ends in g.items():
             known = self.endpoints[name]
             for gid, node in ends["publishers"].items():
@@ -491,6 +514,8 @@ class PlantNode(LtvNode):
             "completed": self.done,
             "physics_s": self.physics_s,
             "publish_s": self.publish_s,
+            "monitor_s": self.monitor_s,
+            "full_graph_queries": self.full_graph_queries,
             "interrupted": self.interrupted,
             "wall_time_s": (self.wall_end or time.perf_counter()) - self.wall0 if self.wall0 else 0.0,
             "ready_received": dict(self.ready_received),
