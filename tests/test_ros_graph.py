@@ -66,6 +66,15 @@ def test_case1_through_the_graph_lands_within_the_bounds(case1):
     assert s["max_accel_mps2"] <= 30.0
 
 
+def test_the_recorder_yields_the_cores_to_the_tick_chain(case1):
+    """The recorder runs at RECORDER_NICENESS above the nodes of the chain (which keep the niceness
+    of the command), so it never delays a tick when the processes contend for the cores."""
+    from ltv_nodes.recorder import RECORDER_NICENESS
+
+    rec = json.loads((case1 / "ros" / "node-recorder.json").read_text())
+    assert rec["niceness"] == min(19, os.nice(0) + RECORDER_NICENESS)
+
+
 def test_case1_graph_equals_in_process_to_the_last_digit(case1):
     ros, inproc = summary(case1 / "ros"), summary(case1 / "inproc")
     assert ros["touchdown"] == inproc["touchdown"]

@@ -10,6 +10,7 @@ its summary section and the rosbag2 metadata.
 """
 from __future__ import annotations
 
+import os
 import sys
 import time
 from pathlib import Path
@@ -24,6 +25,12 @@ from ltv_msgs_py.ros import message_class, qos_profile
 
 
 _STAMP = struct.Struct("<iI")
+
+RECORDER_NICENESS = 10
+"""The recorder runs beside the tick's chain (plant -> sensors -> GNC -> RCS), never on it: at this
+niceness the kernel gives the chain's processes the cores first when they contend (2 cores, five
+processes), and the recorder catches up while they wait.  It loses nothing: its subscriptions are
+reliable and keep-all."""
 
 
 def array_element_from_cdr(raw: bytes, index: int) -> float:
@@ -125,11 +132,15 @@ class RecorderNode(LtvNode):
     def result(self) -> dict:
         out = super().result()
         out.update({"output": self.path, "messages": self.counts, "sync_messages": self.sync_counts,
-                    "bad_stamps": self.bad_stamps, "write_errors": self.write_errors})
+                    "bad_stamps": self.bad_stamps, "write_errors": self.write_errors, "niceness": os.nice(0)})
         return out
 
 
 def main(argv=None) -> int:
+    try:
+        os.nice(RECORDER_NICENESS)
+    except OSError:  # not permitted here: the recorder runs at the niceness it was given
+        pass
     return main_for(RecorderNode, argv)
 
 
