@@ -56,6 +56,7 @@ bench: $(STAMP)
 	$(ROS_LOCAL_ENV) $(VENV)/bin/python tools/bench_graph.py --no-c-gnc
 	$(ROS_LOCAL_ENV) $(VENV)/bin/python tools/bench_graph.py scenarios/case2.yaml --no-c-gnc
 	$(ROS_LOCAL_ENV) $(VENV)/bin/python tools/bench_graph.py --realtime
+	$(ROS_LOCAL_ENV) $(VENV)/bin/python tools/bench_transport.py
 
 clean:
 	rm -rf $(VENV) runs/
