@@ -1,8 +1,9 @@
 """The plant's graph integrity monitor (ltv_nodes.plant.PlantNode.monitor) on a simulated graph and
 clock: every period it counts the endpoints; it reads the whole graph (nodes, GIDs) when a count
-has changed since the last read, and at least every FULL_GRAPH_PERIOD_S, so that a foreign
-publisher is found at the first period after it appears, also when it replaced an endpoint
-between two periods and left the counts unchanged.  (The real graph: tests/test_integrity.py.)"""
+has changed since the last read, and at least every FULL_GRAPH_PERIOD_S: a foreign publisher
+that adds an endpoint is found at the first period after it appears, one that replaced an endpoint
+within a period (the counts unchanged) at the next full read.  (The real graph:
+tests/test_integrity.py.)"""
 from __future__ import annotations
 
 import types
@@ -34,7 +35,7 @@ class Graph:
 @pytest.fixture
 def world(monkeypatch):
     clock = types.SimpleNamespace(now=1000.0)
-    monkeypatch.setattr(plant_node.time, "monotonic", lambda: clock.now)
+    monkeypatch.setattr(plant_node, "time", types.SimpleNamespace(monotonic=lambda: clock.now))
     graph = Graph()
     found = []
     node = types.SimpleNamespace(
@@ -42,7 +43,8 @@ def world(monkeypatch):
         intrusion=None, monitor_period_s=0.05, _next_monitor=0.0, _counts_seen=None, _next_full_graph=0.0,
         monitor_s=0.0, full_graph_queries=0, extra_subscribers=[],
         endpoint_counts=graph.counts, graph=graph.read,
-        found_foreign=lambda node_name, topic, gid: found.append((node_name, topic, gid)))
+        found_foreign=lambda node_name, topic, gid: found.append((node_name, topic, gid)),
+        get_logger=lambda: types.SimpleNamespace(warning=lambda _text: None))
     return types.SimpleNamespace(clock=clock, graph=graph, node=node, found=found)
 
 
@@ -83,3 +85,31 @@ def test_force_reads_the_whole_graph(world):
     reads = world.graph.full_reads
     PlantNode.monitor(world.node, force=True)
     assert world.graph.full_reads == reads + 1
+
+
+def test_a_failed_graph_read_is_tried_again_at_the_next_period(world):
+    run_periods(world, 1)
+    world.graph.publishers["gid-spoof"] = "/spoofer"
+    read = world.graph.read
+
+    def failing():
+        raise RuntimeError("graph not available")
+
+    world.node.graph = failing
+    run_periods(world, 1)
+    assert world.found == []
+    world.node.graph = read
+    run_periods(world, 1)  # the counts still differ from those of the last successful read
+    assert world.found == [("/spoofer", TOPIC, "gid-spoof")]
+
+
+def test_counts_that_cannot_be_taken_mean_a_whole_read(world):
+    run_periods(world, 1)
+    reads = world.graph.full_reads
+
+    def failing():
+        raise RuntimeError("count failed")
+
+    world.node.endpoint_counts = failing
+    run_periods(world, 2)
+    assert world.graph.full_reads == reads + 2

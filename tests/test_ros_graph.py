@@ -66,13 +66,11 @@ def test_case1_through_the_graph_lands_within_the_bounds(case1):
     assert s["max_accel_mps2"] <= 30.0
 
 
-def test_the_recorder_yields_the_cores_to_the_tick_chain(case1):
-    """The recorder runs at RECORDER_NICENESS above the nodes of the chain (which keep the niceness
-    of the command), so it never delays a tick when the processes contend for the cores."""
-    from ltv_nodes.recorder import RECORDER_NICENESS
-
+def test_the_lockstep_recorder_runs_at_the_niceness_of_the_command(case1):
+    """In lockstep the recorder keeps the command's niceness: niced, it would drain a backlog at the
+    end of a loaded run too slowly (and no lockstep gain was measured).  Real time: see below."""
     rec = json.loads((case1 / "ros" / "node-recorder.json").read_text())
-    assert rec["niceness"] == min(19, os.nice(0) + RECORDER_NICENESS)
+    assert rec["niceness"] == os.nice(0)
 
 
 def test_case1_graph_equals_in_process_to_the_last_digit(case1):
@@ -313,3 +311,7 @@ def test_realtime_mode_reports_jitter_and_deadlines(tmp_path):
         for key in ("jitter_p50_ms", "jitter_p99_ms", "jitter_max_ms", "missed_deadlines"):
             assert key in t and t[key] >= 0
     assert s["status"] == "timeout"
+    from ltv_engines.orchestrator import OBSERVER_NICENESS
+
+    rec = json.loads((tmp_path / "r" / "node-recorder.json").read_text())
+    assert rec["niceness"] == min(19, os.nice(0) + OBSERVER_NICENESS)  # beside the chain, niced once

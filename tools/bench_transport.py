@@ -11,7 +11,7 @@ truth-sized Float64MultiArray, the project's Fast DDS profile on a leased ROS_DO
   caches, cores awake) and with a 2 ms pause between messages (a lockstep node sleeps between
   its ticks, and an idle core of a virtual machine wakes up slowly);
 * **publish call**: the wall time inside ``Publisher.publish(bytes)`` with 1 and with 3 matched
-  subscribers in other processes (a graph topic has 1-3 readers besides the recorder).
+  subscribers in other processes (a graph topic has 1-3 readers, the recorder included).
 
 A lockstep tick cannot be shorter than its chain of hops, plant -> sensors -> GNC -> RCS -> plant
 (truth; IMU and pose; command; thrusters): four hops, before any physics or Python work.  The
@@ -87,7 +87,7 @@ def _wait(executor, ready, what: str, timeout_s: float = 20.0) -> None:
     time.sleep(0.5)  # discovery settles
 
 
-def measure(messages: int, env: dict) -> tuple[float, float, dict[int, float]]:
+def measure(messages: int, env: dict) -> tuple[float, float, dict[int, float]]:  # JSON makes the keys '1', '3'
     """(median one-hop latency back to back [s], the same with PAUSE_S between messages [s],
     {subscribers: median publish call [s]}) of one run."""
     here = [sys.executable, os.path.abspath(__file__)]
@@ -105,7 +105,10 @@ def measure(messages: int, env: dict) -> tuple[float, float, dict[int, float]]:
             for _ in range(messages):
                 n, t0 = len(got), time.perf_counter()
                 pub.publish(payload)
+                give_up = time.monotonic() + 10.0
                 while len(got) == n:
+                    if time.monotonic() > give_up:
+                        raise SystemExit("error: the echo process stopped answering (10 s)")
                     executor.spin_once(timeout_sec=1.0)
                 trips.append(got[-1] - t0)
                 if pause:
@@ -130,7 +133,11 @@ def measure(messages: int, env: dict) -> tuple[float, float, dict[int, float]]:
         for p in procs:
             p.terminate()
         for p in procs:
-            p.wait(timeout=10)
+            try:
+                p.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                p.kill()
+                p.wait()
 
 
 def main() -> int:

@@ -1,7 +1,7 @@
 """ROS 2 node of the 6DOF plant: a thin adapter around :class:`ltv_plant.plant.Plant`.
 
 Lockstep (default): the plant is the master clock.  At tick k it publishes
-/clock, the truth state and the truth pose at t_k, then waits until every node
+the truth state (first: the sensors and the RCS wait for it), the truth pose and /clock at t_k, then waits until every node
 due at tick k has answered (wind from the sensors node, the GNC command, the
 RCS thruster states), and only then integrates to t_{k+1}.  Real time: a wall
 timer at the plant rate steps with the latest inputs.
@@ -357,9 +357,12 @@ class PlantNode(LtvNode):
         self._next_monitor = now + self.monitor_period_s
         try:
             counts = self.endpoint_counts()
-            if not force and counts == self._counts_seen and now < self._next_full_graph:
-                self.monitor_s += time.monotonic() - now
-                return self.intrusion is not None
+        except Exception:  # noqa: BLE001 - then the whole graph is read (and may fail in turn)
+            counts = None
+        if not force and counts is not None and counts == self._counts_seen and now < self._next_full_graph:
+            self.monitor_s += time.monotonic() - now
+            return self.intrusion is not None
+        try:
             g = self.graph()
         except Exception as exc:  # noqa: BLE001 - the graph query must not kill the plant
             self.get_logger().warning(f"plant: graph query failed: {exc!r}")

@@ -26,12 +26,6 @@ from ltv_msgs_py.ros import message_class, qos_profile
 
 _STAMP = struct.Struct("<iI")
 
-RECORDER_NICENESS = 10
-"""The recorder runs beside the tick's chain (plant -> sensors -> GNC -> RCS), never on it: at this
-niceness the kernel gives the chain's processes the cores first when they contend (2 cores, five
-processes), and the recorder catches up while they wait.  It loses nothing: its subscriptions are
-reliable and keep-all."""
-
 
 def array_element_from_cdr(raw: bytes, index: int) -> float:
     """Element ``index`` of a serialized Float64MultiArray (little-endian CDR), without deserialising."""
@@ -132,15 +126,12 @@ class RecorderNode(LtvNode):
     def result(self) -> dict:
         out = super().result()
         out.update({"output": self.path, "messages": self.counts, "sync_messages": self.sync_counts,
-                    "bad_stamps": self.bad_stamps, "write_errors": self.write_errors, "niceness": os.nice(0)})
+                    "bad_stamps": self.bad_stamps, "write_errors": self.write_errors,
+                    "niceness": os.nice(0)})  # as the orchestrator started it (OBSERVER_NICENESS in real time)
         return out
 
 
 def main(argv=None) -> int:
-    try:
-        os.nice(RECORDER_NICENESS)
-    except OSError:  # not permitted here: the recorder runs at the niceness it was given
-        pass
     return main_for(RecorderNode, argv)
 
 
