@@ -70,9 +70,9 @@ def _serve(node, executor, seconds: float) -> None:
     """Spin until the measuring process has gone (after a 5 s start) or ``seconds``; quiet on SIGTERM."""
     from rclpy.executors import ExternalShutdownException
 
-    end = time.monotonic() + seconds
+    start = time.monotonic()
     try:
-        while time.monotonic() < end and (time.monotonic() < end - seconds + 5 or node.count_publishers("ltv_bench/ping")):
+        while (age := time.monotonic() - start) < seconds and (age < 5.0 or node.count_publishers("ltv_bench/ping")):
             executor.spin_once(timeout_sec=0.1)
     except (ExternalShutdownException, KeyboardInterrupt):
         pass

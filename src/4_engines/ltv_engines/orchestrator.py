@@ -331,6 +331,18 @@ Real-time scheduling classes (SCHED_FIFO) were tried and are not used: the nodes
 then starved the graph of a 2-core machine before the flight started."""
 
 
+def request_death_signal(sig: int) -> None:
+    """Ask Linux to send ``sig`` to this process when its parent dies (``prctl(PR_SET_PDEATHSIG)``),
+    so that a child does not outlive a parent killed by SIGKILL, SIGTERM or the OOM killer.  Best
+    effort: elsewhere than on Linux nothing is asked."""
+    try:
+        import ctypes
+
+        ctypes.CDLL(None, use_errno=True).prctl(1, int(sig))  # PR_SET_PDEATHSIG = 1
+    except (OSError, AttributeError):
+        pass
+
+
 def _die_with_parent(niceness: int = 0) -> None:
     """In the child: receive SIGTERM when the orchestrator dies, so no node outlives its run; and
     SIGINT back to its default (a shell starts background jobs with SIGINT ignored, which the
@@ -339,12 +351,7 @@ def _die_with_parent(niceness: int = 0) -> None:
     signal.signal(signal.SIGINT, signal.SIG_DFL)
     if niceness:
         os.nice(niceness)
-    try:
-        import ctypes
-
-        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
-    except OSError:
-        pass
+    request_death_signal(signal.SIGTERM)
 
 
 def _param(v) -> str:

@@ -519,15 +519,13 @@ def load_kernels(cfg: dict, engine: str) -> None:
 
 
 def _die_with_parent(parent_pid: int) -> None:
-    """Ask Linux to kill this (forked) process when the campaign process dies (PR_SET_PDEATHSIG), so
+    """Kill this (forked) worker when the campaign process dies (:func:`request_death_signal`), so
     that no worker outlives a campaign killed by SIGKILL, SIGTERM or the OOM killer."""
-    import ctypes
     import signal
 
-    try:
-        ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGKILL))  # PR_SET_PDEATHSIG = 1
-    except (OSError, AttributeError):
-        pass
+    from ltv_engines.orchestrator import request_death_signal
+
+    request_death_signal(signal.SIGKILL)
     if os.getppid() != parent_pid:  # the parent died before the request
         os._exit(1)
 
