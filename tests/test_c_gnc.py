@@ -342,6 +342,16 @@ def test_realtime_publishes_each_stamp_once_and_counts_what_it_skipped(tmp_path)
     assert rt["sensor_ticks_published"] + rt["sensor_ticks_skipped"] in (rt["plant_ticks"], rt["plant_ticks"] + 1)
     assert 0 <= rt["gnc_ticks_without_command"] <= rt["plant_ticks"]
     assert {"late_plant_ticks", "commands_late"} <= set(rt)
+    # the built-in GNC answers each complete sensor tick at most once, at its due time (PhaseLock), in order
+    from ltv_msgs_py.contract import COMMAND, STAMP_INDEX
+    from ltv_msgs_py.ros import read_array_bytes
+
+    commands = [read_array_bytes(COMMAND, r)[STAMP_INDEX] for r in rec[contract.TOPIC["command"].name]]
+    assert len(commands) > 100 and commands == sorted(set(commands))
+    assert {round(t * 1e9) for t in commands} <= set(stamps)  # only stamps the sensors published
+    assert s["timing"]["gnc"]["samples"] == len(commands) - 1
+    assert 0 <= rt["gnc_inputs_late"] <= len(commands)
+    assert f"{rt['gnc_inputs_late']} GNC ticks whose sensor messages came after their due time" in p.stdout
 
 
 # -- gaps 5 and 6: the stamp tolerance and the gimbal rule ---------------------------------------

@@ -84,3 +84,82 @@ def test_idle_runs_once_per_period_half_a_period_before_the_deadline_and_stops_t
     assert len(starts) == 5 and len(calls) == 6
     for k, t in enumerate(calls, start=1):
         assert t0 + (k - 0.5) * T - 1e-9 <= t < t0 + k * T - PACER_MARGIN_S
+
+
+# -- wait_until: the pacer's wait, also the real-time GNC's wait for its answer time -------------------
+
+def test_wait_until_serves_callbacks_then_sleeps_to_the_deadline_and_stops_when_asked():
+    from ltv_nodes.runtime import wait_until
+
+    world = World(oversleep_s=WAKE_UP_S)
+    deadline = world.now + T
+    assert wait_until(world, deadline, lambda: False, clock=world.clock, sleep=world.sleep) is False
+    assert world.now == pytest.approx(deadline, abs=1e-9) and world.callbacks > 0
+    before = world.now
+    assert wait_until(world, before - 1.0, lambda: False, clock=world.clock, sleep=world.sleep) is False
+    assert world.now == before  # a deadline already past returns at once
+    assert wait_until(world, world.now + T, lambda: True, clock=world.clock, sleep=world.sleep) is True
+    assert world.now < before + T  # stopped after the first callback, before the deadline
+
+
+# -- PhaseLock: the real-time GNC answers each tick a fixed delay after the plant's tick ----------------
+
+def _arrivals(n, d0=50.0, latency=0.0004, spread=0.0008, seed=3):
+    """Inputs of ticks 0..n-1 coming in a chain's latency after the plant's deadlines d0 + k T, the
+    latency varying by up to ``spread`` (uniform, a fixed seed)."""
+    import numpy as np
+
+    rng = np.random.default_rng(seed)
+    return [d0 + k * T + latency + spread * rng.random() for k in range(n)]
+
+
+def test_phase_lock_answers_on_the_plants_grid_whatever_the_inputs_latency():
+    from ltv_nodes.runtime import PhaseLock
+
+    margin = 0.002
+    lock = PhaseLock(T, margin)
+    arrivals = _arrivals(500)
+    assert lock.due(0) is None  # nothing seen yet: the first tick is answered when it arrives
+    answers = []
+    for k, a in enumerate(arrivals):
+        lock.observe(k, a)
+        due = lock.due(k)
+        answers.append(max(a, due))  # answered at its due time, or at once if its inputs came after it
+    assert lock.late == 0
+    # every answer sits the margin after the least latency of the last 50 ticks: between the least
+    # latency (0.4 ms) and a small part of the spread above it, so the answers keep the plant's period
+    # to a small part of the 0.8 ms by which the arrivals vary
+    delays = [t - (50.0 + k * T) for k, t in enumerate(answers)]
+    assert all(0.0004 + margin - 1e-9 <= d <= 0.0004 + margin + 0.15 * 0.0008 for d in delays[1:])
+    answer_periods = [b - a for a, b in zip(answers[1:], answers[2:])]
+    arrival_periods = [b - a for a, b in zip(arrivals[1:], arrivals[2:])]
+    assert max(abs(p - T) for p in arrival_periods) > 0.0006
+    assert max(abs(p - T) for p in answer_periods) < 0.15 * 0.0008
+
+
+def test_phase_lock_counts_inputs_after_their_due_time_and_answers_them_at_once():
+    from ltv_nodes.runtime import PhaseLock
+
+    lock = PhaseLock(T, 0.002)
+    arrivals = _arrivals(100)
+    arrivals[60] += 0.005  # one tick's inputs 5 ms late: beyond the margin
+    for k, a in enumerate(arrivals):
+        lock.observe(k, a)
+    assert lock.late == 1
+    assert lock.due(60) < arrivals[60]  # answered at once, late, not held back further
+
+
+def test_phase_lock_follows_the_plant_after_it_skips_deadlines():
+    """The plant skips deadlines missed by more than a period (run_paced): its grid moves by whole
+    periods and the tick count does not, so (arrival - k T) jumps by T.  The window forgets the old
+    grid: after ``window`` ticks the answers are again a margin after the inputs."""
+    from ltv_nodes.runtime import PhaseLock
+
+    lock = PhaseLock(T, 0.002, window=50)
+    arrivals = _arrivals(300)
+    arrivals = arrivals[:100] + [a + 2 * T for a in arrivals[100:]]  # two deadlines skipped after tick 99
+    for k, a in enumerate(arrivals):
+        lock.observe(k, a)
+        if k >= 150:
+            assert arrivals[k] <= lock.due(k) <= arrivals[k] + 0.002 + 1e-9
+    assert 1 <= lock.late <= 50  # late only while the window still held the old grid

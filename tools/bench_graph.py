@@ -13,7 +13,9 @@ inside any callback on the critical path is message transport and executor
 overhead (DDS delivery, waking the next process).
 
 ``--realtime`` instead flies the real-time mode (the scenario's mission at 60 m, about 21 s of
-wall time per run) and prints every node's timer jitter, the GNC's against its goal.  After each
+wall time per run) and prints every node's timer jitter, the GNC's against its goal, and what the GNC's
+fixed answer time costs (the ticks whose sensor messages came after it, the plant ticks stepped
+without their command).  After each
 flight it measures this machine's floor: the jitter of one bare process paced at the GNC's period
 by the graph's own pacer (``run_paced``, no ROS, no work per tick), so that a missed goal can be
 told apart from a host that does not keep a lone sleeping process on time (a VM's CPU steal).
@@ -100,12 +102,17 @@ def realtime(scenario: str, runs: int) -> None:
             subprocess.run([sys.executable, "-m", "ltv.cli", "run", scenario, "--mode", "realtime", "--set",
                             "mission.altitude_m=60", "--out", str(out), "--quiet"], cwd=ROOT, check=True,
                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-            timing = json.loads((out / "summary.json").read_text())["timing"]
+            summary = json.loads((out / "summary.json").read_text())
+            timing, rt = summary["timing"], summary.get("realtime") or {}
         print(f"real-time run {run}: " + "; ".join(
             f"{n} p50 {v['jitter_p50_ms']:.2f} p99 {v['jitter_p99_ms']:.2f} max {v['jitter_max_ms']:.2f} ms, "
             f"{v['missed_deadlines']} missed" for n, v in timing.items()))
         print(f"  GNC jitter p99 {timing['gnc']['jitter_p99_ms']:.2f} ms "
               f"{verdict('real-time GNC jitter p99 ms', timing['gnc']['jitter_p99_ms'])}")
+        # what the fixed answer time costs (ltv_nodes.runtime.PhaseLock), counted beside the jitter
+        print(f"  GNC ticks whose sensor messages came after their due time: {rt.get('gnc_inputs_late')} of "
+              f"{timing['gnc']['samples'] + 1}; plant ticks stepped without their GNC command: "
+              f"{rt.get('gnc_ticks_without_command')}; commands late: {rt.get('commands_late')}")
         floor = machine_floor(timing["gnc"]["period_s"])
         print(f"  machine floor right after (one bare paced process, {floor['samples']} periods of "
               f"{1e3 * floor['period_s']:.0f} ms, no ROS): p50 {floor['jitter_p50_ms']:.2f} "

@@ -10,7 +10,9 @@ from __future__ import annotations
 
 import sys
 
-from ltv_nodes.runtime import LOCKSTEP, LtvNode, TimingStats, main_for
+import time
+
+from ltv_nodes.runtime import LOCKSTEP, LtvNode, PhaseLock, TimingStats, main_for, wait_until
 from ltv_gnc.navigation import NavEstimate
 from ltv_msgs_py.contract import COMMAND, FAULTS, STAMP_INDEX, STATUS, TRUTH, MalformedMessage
 from ltv_msgs_py.ros import array_bytes, checked_tick, read_array_bytes, read_imu_bytes, read_pose_bytes
@@ -41,6 +43,39 @@ class GncNode(LtvNode):
         self.subscription("pose", lambda m: self.on_input("pose", m), raw=True)
         if self.truth_fed:
             self.subscription("truth", lambda m: self.on_input("truth", m), raw=True)
+        # real time: each complete sensor tick is answered at a fixed delay after the plant's tick
+        # (PhaseLock), the newest one when the GNC is behind
+        self.phase = PhaseLock(self.base_period, min(self.REALTIME_INPUT_MARGIN_S, 0.25 * self.base_period))
+        self.rt_ready: int | None = None  # the newest complete GNC tick not answered yet
+
+    REALTIME_INPUT_MARGIN_S = 0.002
+    """Real time: how long after the earliest its inputs came in recently the GNC answers a tick (at most a
+    quarter of the plant's period, so that the command is in before the plant's next tick).  At a quiet
+    hour the sensors' messages arrive within 1 ms of it (``tools/bench_graph.py --realtime``)."""
+
+    def run(self, executor, stop) -> None:
+        """Lockstep: answer each tick when its inputs are in.  Real time: answer the newest complete
+        sensor tick at its due time (:class:`PhaseLock`), serving the subscriptions until then."""
+        if self.mode == LOCKSTEP:
+            super().run(executor, stop)
+            return
+        self.become_ready()
+        finished = lambda: stop["flag"]  # noqa: E731
+        answer = self.timed(self.try_step)  # counted in busy_s; a failure ends the node as a callback's does
+        waited = None
+        while not stop["flag"]:
+            k = self.rt_ready
+            if k is None:
+                executor.spin_once(timeout_sec=0.05)
+                continue
+            if waited != k:  # wait for its due time, then look again: a newer tick may be complete by then
+                waited = k
+                due = self.phase.due(k)
+                if due is not None and wait_until(executor, due, finished):
+                    break
+                continue
+            self.rt_ready = None
+            answer(k)
 
     def on_input(self, key: str, raw: bytes) -> None:
         try:
@@ -68,7 +103,9 @@ class GncNode(LtvNode):
             box[k] = (t, value)
             for old in [kk for kk in box if kk < k]:  # real time: a tick older than the newest is never answered
                 del box[old]
-            self.try_step(k)
+            if self.ready(k) and (self.rt_ready is None or k > self.rt_ready) and k >= self.next_k:
+                self.rt_ready = k  # answered by run() at its due time
+                self.phase.observe(k, time.perf_counter())
             return
         # exact acceptance (lockstep): only the inputs of the next GNC tick, once each; the sensor ticks
         # in between (sensors faster than the GNC) are expected and ignored
@@ -114,6 +151,13 @@ class GncNode(LtvNode):
         self.pub["status"].publish(array_bytes(STATUS, (t, c.phase, c.vxd, c.vyd, c.pitch_ref_rad, c.throttle_trim,
                                                         c.gimbal_n_trim, *e.position, *e.velocity)))
 
+
+
+    def result(self) -> dict:
+        out = super().result()
+        if self.mode != LOCKSTEP:
+            out["phase"] = {"margin_ms": self.phase.margin_s * 1e3, "late_inputs": self.phase.late}
+        return out
 
 
 def main(argv=None) -> int:

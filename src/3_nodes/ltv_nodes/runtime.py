@@ -74,6 +74,26 @@ the pacer's sleep ends this much early so that the tick starts on its deadline. 
 last fraction instead was measured worse (p99 0.4 ms, max 8 ms: a spinning process loses its core)."""
 
 
+def wait_until(executor, deadline: float, finished, margin_s: float = PACER_MARGIN_S,
+               clock=time.perf_counter, sleep=time.sleep) -> bool:
+    """Serve the executor's callbacks until ``margin_s`` before the wall-clock ``deadline``, then sleep
+    the rest (ending :data:`WAKE_UP_S` early, so that the caller goes on at the deadline).  Returns True
+    as soon as ``finished()`` is true after a callback (the caller stops), else False at the deadline.
+    A deadline already past returns at once.  ``clock`` and ``sleep`` as in :func:`run_paced`."""
+    t_serve = deadline - margin_s
+    while True:
+        remaining = t_serve - clock()
+        if remaining <= 0.0:
+            break
+        executor.spin_once(timeout_sec=remaining)
+        if finished():
+            return True
+    spare = deadline - clock() - WAKE_UP_S
+    if spare > 0.0:
+        sleep(spare)
+    return False
+
+
 def run_paced(executor, period_s: float, tick, finished, idle=None, margin_s: float = PACER_MARGIN_S,
               clock=time.perf_counter, sleep=time.sleep) -> None:
     """Call ``tick()`` at the absolute wall-clock deadlines t0 + k ``period_s`` until ``finished()``
@@ -82,38 +102,68 @@ def run_paced(executor, period_s: float, tick, finished, idle=None, margin_s: fl
     The real-time loop of the plant and the RCS.  An rclpy timer fires when the executor next
     looks, after whatever callback is running, so its period wanders by milliseconds; here the
     callbacks run only until ``margin_s`` before the deadline, the rest is slept (ending
-    :data:`WAKE_UP_S` early), and the tick starts on time.  A late tick is run at once; deadlines
+    :data:`WAKE_UP_S` early, :func:`wait_until`), and the tick starts on time.  A late tick is run at once; deadlines
     missed by more than a period are skipped (as an rcl timer skips them): real time is kept and
     ticks are lost (the node's TimingStats count them as missed deadlines).  ``idle()`` (True: stop) runs once
     per period, half a period before the next deadline: after the tick's messages have gone
     round the graph (a graph query right after a publish delays its delivery by milliseconds).
     ``clock`` and ``sleep`` are the wall clock's (a test passes simulated ones)."""
-
-    def serve_until(t_end: float) -> bool:
-        while True:
-            remaining = t_end - clock()
-            if remaining <= 0.0:
-                return False
-            executor.spin_once(timeout_sec=remaining)
-            if finished():
-                return True
-
     deadline = clock() + period_s
     while not finished():
         if idle is not None:
-            if serve_until(deadline - 0.5 * period_s) or idle():
+            if wait_until(executor, deadline - 0.5 * period_s, finished, 0.0, clock, lambda s: None) or idle():
                 return
-        if serve_until(deadline - margin_s):
+        if wait_until(executor, deadline, finished, margin_s, clock, sleep):
             return
-        spare = deadline - clock() - WAKE_UP_S
-        if spare > 0.0:
-            sleep(spare)
         if tick() is False:
             return
         deadline += period_s
         late = clock() - deadline
         if late > period_s:  # deadlines missed by more than a period are skipped
             deadline += math.floor(late / period_s) * period_s
+
+
+class PhaseLock:
+    """When an event-driven node answers tick k in real time: at a fixed delay after the plant's
+    deadline of tick k, not whenever its inputs happen to come in.
+
+    The plant publishes tick k at its wall-clock deadline d0 + k T (``period_s``: the plant's
+    period, T); the inputs of tick k reach this node a chain's latency later, which varies from tick
+    to tick by the other processes' scheduling.  ``offset`` is the least of (arrival - k T) over the
+    last ``window`` ticks observed: the plant's grid plus the chain's least latency on the wall clock
+    (the plant skipping deadlines shifts its grid by whole periods; the window forgets the old grid
+    within ``window`` ticks).  ``due(k)`` = offset + k T + ``margin_s``: the inputs of a tick arrive
+    within the margin of their least latency at a quiet hour, so the answers keep the plant's period
+    and the variation of the chain before this node does not reach its output.  An input that arrives
+    after its tick's due time is answered at once (late: :attr:`late`); the first tick is answered
+    when it arrives."""
+
+    def __init__(self, period_s: float, margin_s: float, window: int = 50):
+        from collections import deque
+
+        self.period_s, self.margin_s = period_s, margin_s
+        self.offsets = deque(maxlen=window)
+        self.offset: float | None = None
+        self.late = 0  # ticks whose inputs were complete only after their due time
+
+    def observe(self, k: int, arrival: float) -> None:
+        """The inputs of tick k were complete at wall time ``arrival``."""
+        due = self.due(k)
+        if due is not None and arrival > due:
+            self.late += 1
+        x = arrival - k * self.period_s
+        if len(self.offsets) == self.offsets.maxlen and self.offsets[0] == self.offset:
+            self.offsets.append(x)
+            self.offset = min(self.offsets)  # the least one leaves the window
+        else:
+            self.offsets.append(x)
+            self.offset = x if self.offset is None else min(self.offset, x)
+
+    def due(self, k: int) -> float | None:
+        """Wall time at which to answer tick k (None before any tick was observed: at once)."""
+        if self.offset is None:
+            return None
+        return self.offset + k * self.period_s + self.margin_s
 
 
 class LtvNode(Node):

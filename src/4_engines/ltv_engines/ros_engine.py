@@ -98,6 +98,11 @@ def summarise_graph(cfg: dict, seed: int, graph: GraphResult, mode: str, gnc: st
         rt["sensor_ticks_published"] = ticks.get("published")
         rt["sensor_ticks_skipped"] = ticks.get("skipped")
         rt["sensor_ticks_repeated"] = ticks.get("repeated")
+        # the built-in GNC answers at a fixed delay after the plant's tick (ltv_nodes.runtime.PhaseLock);
+        # ticks whose sensor messages came in only after it were answered late
+        phase = (graph.nodes.get("gnc") or {}).get("phase")
+        if phase is not None:
+            rt["gnc_inputs_late"] = phase.get("late_inputs")
         summary["realtime"] = rt
     return honest_ending(summary)
 

@@ -63,7 +63,7 @@ RUN_SUMMARY_PATHS = (
     "ready_received.*", "end_reason", "gnc_exit",
     "realtime.plant_ticks", "realtime.late_plant_ticks", "realtime.sensor_ticks_published",
     "realtime.sensor_ticks_skipped", "realtime.sensor_ticks_repeated", "realtime.gnc_ticks_without_command",
-    "realtime.commands_late",
+    "realtime.commands_late", "realtime.gnc_inputs_late",
 )
 """The paths of a ``summary.json`` of ``ltv run`` (``.*``: any key below)."""
 

@@ -107,7 +107,9 @@ def realtime_line(rt: dict) -> str:
     return (f"real time: {rt.get('plant_ticks')} plant ticks, {rt.get('late_plant_ticks')} late; sensor ticks "
             f"{rt.get('sensor_ticks_published')} published, {rt.get('sensor_ticks_skipped')} skipped, "
             f"{rt.get('sensor_ticks_repeated')} repeated; {rt.get('gnc_ticks_without_command')} GNC ticks stepped "
-            f"without their command, {rt.get('commands_late')} commands late")
+            f"without their command, {rt.get('commands_late')} commands late"
+            + (f"; {rt['gnc_inputs_late']} GNC ticks whose sensor messages came after their due time"
+               if rt.get("gnc_inputs_late") is not None else ""))
 
 
 def add_parser(sub) -> None:
