@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import subprocess
 import sys
 from pathlib import Path
@@ -339,11 +338,10 @@ def test_phase_trigger_acts_on_the_tick_after_the_gnc_enters_the_phase():
 # ----------------------------------------------------------------------------- scenarios and validation
 
 @pytest.mark.parametrize("path", sorted(SCEN.glob("case*_fault_*.yaml")), ids=lambda p: p.stem)
-def test_example_fault_scenarios_fly_and_list_their_faults(path):
+def test_example_fault_scenarios_fly_and_list_their_faults(path, tmp_path):
     from ltv.api import fly as api_fly
 
-    r = api_fly(path, engine="inprocess", out=None if False else Path(os.environ.get("TMPDIR", "/tmp")) /
-                f"ltv-test-faults-{path.stem}-{os.getpid()}")
+    r = api_fly(path, engine="inprocess", out=tmp_path / path.stem)
     s = r.summary
     cfg = load(path)
     assert len(s["faults"]) == len(cfg["faults"]) >= 1

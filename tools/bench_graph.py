@@ -104,6 +104,7 @@ def realtime(scenario: str, runs: int) -> None:
                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
             summary = json.loads((out / "summary.json").read_text())
             timing, rt = summary["timing"], summary.get("realtime") or {}
+            phase = json.loads((out / "node-gnc.json").read_text()).get("phase") or {}
         print(f"real-time run {run}: " + "; ".join(
             f"{n} p50 {v['jitter_p50_ms']:.2f} p99 {v['jitter_p99_ms']:.2f} max {v['jitter_max_ms']:.2f} ms, "
             f"{v['missed_deadlines']} missed" for n, v in timing.items()))
@@ -113,6 +114,10 @@ def realtime(scenario: str, runs: int) -> None:
         print(f"  GNC ticks whose sensor messages came after their due time: {rt.get('gnc_inputs_late')} of "
               f"{timing['gnc']['samples'] + 1}; plant ticks stepped without their GNC command: "
               f"{rt.get('gnc_ticks_without_command')}; commands late: {rt.get('commands_late')}")
+        if "spread_p99_ms" in phase:
+            print(f"  the sensor messages' latency above its least: p50 {phase['spread_p50_ms']:.2f} p99 "
+                  f"{phase['spread_p99_ms']:.2f} max {phase['spread_max_ms']:.2f} ms (the GNC answers "
+                  f"{phase['margin_ms']:g} ms after the least)")
         floor = machine_floor(timing["gnc"]["period_s"])
         print(f"  machine floor right after (one bare paced process, {floor['samples']} periods of "
               f"{1e3 * floor['period_s']:.0f} ms, no ROS): p50 {floor['jitter_p50_ms']:.2f} "

@@ -87,7 +87,7 @@ Imu and one PoseStamped (never a repeated or an invented stamp), and the
 built-in GNC answers each complete sensor tick once.  As flight software on
 a fixed-rate loop would, the built-in GNC answers a tick at a fixed delay
 after the plant's tick, not whenever its sensor messages happen to come in:
-2 ms (at most a quarter of the plant's period) after the earliest its
+a fifth of the plant's period (4 ms at 50 Hz) after the earliest its
 inputs came in over the last 50 ticks, so the variation of the sensors'
 latency does not reach its period (the newest complete tick when it is
 behind).  What real time costs is

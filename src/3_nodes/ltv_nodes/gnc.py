@@ -45,13 +45,14 @@ class GncNode(LtvNode):
             self.subscription("truth", lambda m: self.on_input("truth", m), raw=True)
         # real time: each complete sensor tick is answered at a fixed delay after the plant's tick
         # (PhaseLock), the newest one when the GNC is behind
-        self.phase = PhaseLock(self.base_period, min(self.REALTIME_INPUT_MARGIN_S, 0.25 * self.base_period))
+        self.phase = PhaseLock(self.base_period, self.REALTIME_INPUT_MARGIN * self.base_period)
         self.rt_ready: int | None = None  # the newest complete GNC tick not answered yet
 
-    REALTIME_INPUT_MARGIN_S = 0.002
-    """Real time: how long after the earliest its inputs came in recently the GNC answers a tick (at most a
-    quarter of the plant's period, so that the command is in before the plant's next tick).  At a quiet
-    hour the sensors' messages arrive within 1 ms of it (``tools/bench_graph.py --realtime``)."""
+    REALTIME_INPUT_MARGIN = 0.2
+    """Real time: the GNC answers a tick this fraction of the plant's period (4 ms at 50 Hz) after the earliest
+    its inputs came in over the last ticks (:class:`PhaseLock`), and its command is in long before the plant's
+    next tick.  Measured at a quiet hour (``tools/bench_graph.py --realtime``): the sensors' messages came
+    p50 0.6, p99 1.6-2.7 ms later than the least; with 2 ms, 9-35 ticks of 1063 came after their due time."""
 
     def run(self, executor, stop) -> None:
         """Lockstep: answer each tick when its inputs are in.  Real time: answer the newest complete
@@ -156,7 +157,7 @@ class GncNode(LtvNode):
     def result(self) -> dict:
         out = super().result()
         if self.mode != LOCKSTEP:
-            out["phase"] = {"margin_ms": self.phase.margin_s * 1e3, "late_inputs": self.phase.late}
+            out["phase"] = self.phase.report()
         return out
 
 

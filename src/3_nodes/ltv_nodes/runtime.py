@@ -145,6 +145,7 @@ class PhaseLock:
         self.offsets = deque(maxlen=window)
         self.offset: float | None = None
         self.late = 0  # ticks whose inputs were complete only after their due time
+        self.spread: list[float] = []  # per tick: how much later than the least latency its inputs came [s]
 
     def observe(self, k: int, arrival: float) -> None:
         """The inputs of tick k were complete at wall time ``arrival``."""
@@ -152,12 +153,25 @@ class PhaseLock:
         if due is not None and arrival > due:
             self.late += 1
         x = arrival - k * self.period_s
+        if self.offset is not None:
+            self.spread.append(max(0.0, x - self.offset))
         if len(self.offsets) == self.offsets.maxlen and self.offsets[0] == self.offset:
             self.offsets.append(x)
             self.offset = min(self.offsets)  # the least one leaves the window
         else:
             self.offsets.append(x)
             self.offset = x if self.offset is None else min(self.offset, x)
+
+    def report(self) -> dict:
+        """The margin, the late ticks and the spread of the inputs' latency above the least (p50, p99, max)."""
+        out = {"margin_ms": self.margin_s * 1e3, "late_inputs": self.late, "ticks": len(self.spread)}
+        if self.spread:
+            import numpy as np
+
+            a = np.array(self.spread) * 1e3
+            out.update(spread_p50_ms=float(np.percentile(a, 50)), spread_p99_ms=float(np.percentile(a, 99)),
+                       spread_max_ms=float(a.max()))
+        return out
 
     def due(self, k: int) -> float | None:
         """Wall time at which to answer tick k (None before any tick was observed: at once)."""

@@ -358,7 +358,7 @@ def _param(v) -> str:
     if isinstance(v, bool):
         return "true" if v else "false"
     if isinstance(v, str):
-        return shlex.quote(v) if False else v
+        return v  # an argv element (no shell): passed as it is
     return repr(v)
 
 
