@@ -104,13 +104,17 @@ def test_wait_until_serves_callbacks_then_sleeps_to_the_deadline_and_stops_when_
 
 # -- PhaseLock: the real-time GNC answers each tick a fixed delay after the plant's tick ----------------
 
-def _arrivals(n, d0=50.0, latency=0.0004, spread=0.0008, seed=3):
-    """Inputs of ticks 0..n-1 coming in a chain's latency after the plant's deadlines d0 + k T, the
-    latency varying by up to ``spread`` (uniform, a fixed seed)."""
+D0, LEAST = 50.0, 0.0004  # the plant's first deadline on the wall clock; the chain's least latency
+
+
+def _arrivals(n, spread=0.0008, seed=3):
+    """Inputs of ticks 0..n-1 coming in a chain's latency after the plant's deadlines D0 + k T: LEAST plus
+    up to ``spread`` (uniform, a fixed seed), and exactly LEAST at ticks 1, 26, 51, ..., so that every
+    window of 50 ticks from tick 1 on holds the least latency (the truth the answers are checked against)."""
     import numpy as np
 
     rng = np.random.default_rng(seed)
-    return [d0 + k * T + latency + spread * rng.random() for k in range(n)]
+    return [D0 + k * T + LEAST + (0.0 if k % 25 == 1 else spread * rng.random()) for k in range(n)]
 
 
 def test_phase_lock_answers_on_the_plants_grid_whatever_the_inputs_latency():
@@ -123,18 +127,15 @@ def test_phase_lock_answers_on_the_plants_grid_whatever_the_inputs_latency():
     answers = []
     for k, a in enumerate(arrivals):
         lock.observe(k, a)
-        due = lock.due(k)
-        answers.append(max(a, due))  # answered at its due time, or at once if its inputs came after it
-    assert lock.late == 0
-    # every answer sits the margin after the least latency of the last 50 ticks: between the least
-    # latency (0.4 ms) and a small part of the spread above it, so the answers keep the plant's period
-    # to a small part of the 0.8 ms by which the arrivals vary
-    delays = [t - (50.0 + k * T) for k, t in enumerate(answers)]
-    assert all(0.0004 + margin - 1e-9 <= d <= 0.0004 + margin + 0.15 * 0.0008 for d in delays[1:])
-    answer_periods = [b - a for a, b in zip(answers[1:], answers[2:])]
-    arrival_periods = [b - a for a, b in zip(arrivals[1:], arrivals[2:])]
+        answers.append(max(a, lock.due(k)))  # at its due time, or at once if its inputs came after it
+    assert lock.late == 0 and lock.resyncs == 0
+    # every answer is the margin after the least latency: on the plant's grid, although the arrivals vary
+    for k, t in enumerate(answers[1:], start=1):
+        assert t - (D0 + k * T) == pytest.approx(LEAST + margin, abs=1e-9)
+    arrival_periods = [b - a for a, b in zip(arrivals, arrivals[1:])]
     assert max(abs(p - T) for p in arrival_periods) > 0.0006
-    assert max(abs(p - T) for p in answer_periods) < 0.15 * 0.0008
+    r = lock.report()
+    assert r["ticks"] == 499 and 0.0 <= r["spread_p50_ms"] <= r["spread_p99_ms"] <= r["spread_max_ms"] <= 0.8
 
 
 def test_phase_lock_counts_inputs_after_their_due_time_and_answers_them_at_once():
@@ -145,14 +146,15 @@ def test_phase_lock_counts_inputs_after_their_due_time_and_answers_them_at_once(
     arrivals[60] += 0.005  # one tick's inputs 5 ms late: beyond the margin
     for k, a in enumerate(arrivals):
         lock.observe(k, a)
-    assert lock.late == 1
-    assert lock.due(60) < arrivals[60]  # answered at once, late, not held back further
+        if k == 60:
+            assert lock.due(60) < arrivals[60]  # answered at once, late, not held back further
+    assert lock.late == 1 and lock.resyncs == 0  # one late tick is not a new grid
 
 
 def test_phase_lock_follows_the_plant_after_it_skips_deadlines():
-    """The plant skips deadlines missed by more than a period (run_paced): its grid moves by whole
-    periods and the tick count does not, so (arrival - k T) jumps by T.  The window forgets the old
-    grid: after ``window`` ticks the answers are again a margin after the inputs."""
+    """The plant skips deadlines missed by more than a period (run_paced): its grid moves on by whole
+    periods and the tick count does not, so (arrival - k T) jumps by T.  Three ticks in a row more than
+    half a period late mean a new grid: from then on the answers are again the margin after the inputs."""
     from ltv_nodes.runtime import PhaseLock
 
     lock = PhaseLock(T, 0.002, window=50)
@@ -160,6 +162,81 @@ def test_phase_lock_follows_the_plant_after_it_skips_deadlines():
     arrivals = arrivals[:100] + [a + 2 * T for a in arrivals[100:]]  # two deadlines skipped after tick 99
     for k, a in enumerate(arrivals):
         lock.observe(k, a)
-        if k >= 150:
+        if k >= 103:
             assert arrivals[k] <= lock.due(k) <= arrivals[k] + 0.002 + 1e-9
-    assert 1 <= lock.late <= 50  # late only while the window still held the old grid
+        if k >= 150:  # the window holds the least latency on the new grid again
+            assert lock.due(k) == pytest.approx(D0 + (k + 2) * T + LEAST + 0.002, abs=1e-9)
+    assert lock.resyncs == 1 and lock.late == 3  # the three ticks that showed the new grid
+
+
+# -- run_phase_locked: the real-time GNC's loop on a simulated clock -------------------------------------
+
+class Feed(World):
+    """The simulated wall clock with a node's subscriptions: ``events`` (wall time, tick) make a tick
+    complete when served; ``answer`` records (wall time, tick)."""
+
+    def __init__(self, events, margin=0.002, stop_at=float("inf")):
+        from ltv_nodes.runtime import PhaseLock
+
+        super().__init__(oversleep_s=WAKE_UP_S)
+        self.now = D0 - T
+        self.events = sorted(events)
+        self.lock = PhaseLock(T, margin)
+        self.newest_k = None
+        self.answered = -1
+        self.answers = []
+        self.stop_at = stop_at
+
+    def spin_once(self, timeout_sec: float) -> None:
+        if self.events and self.events[0][0] <= self.now + timeout_sec:
+            t, k = self.events.pop(0)
+            self.now = max(self.now, t)
+            self.callbacks += 1
+            if k > self.answered and (self.newest_k is None or k > self.newest_k):
+                self.newest_k = k
+                if k > 0:
+                    self.lock.observe(k, self.now)
+        else:
+            self.now += timeout_sec
+
+    def answer(self, k):
+        self.answers.append((self.now, k))
+        self.newest_k, self.answered = None, k
+
+    def finished(self):
+        return self.now >= self.stop_at or (not self.events and self.newest_k is None)
+
+    def run(self):
+        from ltv_nodes.runtime import run_phase_locked
+
+        run_phase_locked(self, self.lock, lambda: self.newest_k, self.answer, self.finished,
+                         lambda: self.callbacks, clock=self.clock, sleep=self.sleep)
+
+
+def test_the_loop_answers_each_tick_at_its_due_time():
+    arrivals = _arrivals(200)
+    feed = Feed([(a, k) for k, a in enumerate(arrivals)])
+    feed.run()
+    assert [k for _t, k in feed.answers] == list(range(200))
+    assert feed.answers[0][0] == pytest.approx(arrivals[0], abs=1e-9)  # the first: as it comes
+    for t, k in feed.answers[1:]:
+        assert t == pytest.approx(D0 + k * T + LEAST + 0.002, abs=1e-9)  # the grid, not the arrivals
+
+
+def test_a_loop_behind_answers_the_newest_complete_tick_not_its_backlog():
+    arrivals = _arrivals(60)
+    late = arrivals[40] + 0.05  # ticks 40, 41, 42 all come in at once, 50 ms late (the node was held up)
+    events = [(a, k) for k, a in enumerate(arrivals) if not 40 <= k <= 42] + [(late, k) for k in (40, 41, 42)]
+    feed = Feed(events)
+    feed.run()
+    ks = [k for _t, k in feed.answers]
+    assert 42 in ks and 40 not in ks and 41 not in ks  # the backlog is superseded, never answered
+    assert ks == sorted(ks) and len(ks) == len(set(ks))
+
+
+def test_a_stop_during_the_wait_answers_nothing_more():
+    arrivals = _arrivals(100)
+    stop_at = D0 + 50 * T + LEAST + 0.001  # after tick 50's inputs, before its due time
+    feed = Feed([(a, k) for k, a in enumerate(arrivals)], stop_at=stop_at)
+    feed.run()
+    assert feed.answers[-1][1] == 49 and all(t < stop_at for t, _k in feed.answers)

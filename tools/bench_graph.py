@@ -117,7 +117,8 @@ def realtime(scenario: str, runs: int) -> None:
         if "spread_p99_ms" in phase:
             print(f"  the sensor messages' latency above its least: p50 {phase['spread_p50_ms']:.2f} p99 "
                   f"{phase['spread_p99_ms']:.2f} max {phase['spread_max_ms']:.2f} ms (the GNC answers "
-                  f"{phase['margin_ms']:g} ms after the least)")
+                  f"{phase['margin_ms']:g} ms after the least; {phase.get('resyncs')} resyncs on a plant that "
+                  f"skipped deadlines)")
         floor = machine_floor(timing["gnc"]["period_s"])
         print(f"  machine floor right after (one bare paced process, {floor['samples']} periods of "
               f"{1e3 * floor['period_s']:.0f} ms, no ROS): p50 {floor['jitter_p50_ms']:.2f} "

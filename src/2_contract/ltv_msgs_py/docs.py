@@ -84,13 +84,15 @@ whatever their stamp, and never waits; the watchdog counts simulated time.
 Each stamp is still published once: the plant publishes each tick's truth
 once, the sensors node answers each truth message of a sensor tick with one
 Imu and one PoseStamped (never a repeated or an invented stamp), and the
-built-in GNC answers each complete sensor tick once.  As flight software on
-a fixed-rate loop would, the built-in GNC answers a tick at a fixed delay
-after the plant's tick, not whenever its sensor messages happen to come in:
-a fifth of the plant's period (4 ms at 50 Hz) after the earliest its
-inputs came in over the last 50 ticks, so the variation of the sensors'
-latency does not reach its period (the newest complete tick when it is
-behind).  What real time costs is
+built-in GNC answers each complete sensor tick at most once.  As flight
+software on a fixed-rate loop would, it answers a tick at a fixed delay after
+the plant's tick, not whenever its sensor messages happen to come in: 4 ms
+(at most a quarter of the plant's period) after the earliest its inputs came
+in over its last 50 ticks, so the variation of the sensors' latency does not
+reach its period.  When it is behind it answers the newest complete tick and
+never the older ones (the first tick is answered as it comes; when the plant
+skips deadlines the GNC follows the plant's new grid after 3 ticks).  What
+real time costs is
 counted, not hidden: `realtime` in `summary.json` (also printed at the end of
 the run) gives the plant ticks, the plant timer periods that ran late
 (> 1.5 periods), the sensor ticks skipped (a truth stamp that never reached
@@ -98,8 +100,8 @@ the sensors node, or reached it only after the plant had stopped) and
 repeated (0 by construction), the GNC ticks on
 which the plant stepped without the command of that tick (it used an older
 one) -- a slow GNC shows there -- and `gnc_inputs_late`, the built-in GNC's
-ticks whose sensor messages came in after their due time (answered at once,
-late).
+ticks whose sensor messages it had only after their due time (answered at
+once, late; its own delays in taking them count too).
 
 A command that violates the contract (wrong layout label, wrong length,
 more than one layout dimension, `data_offset` not 0, a stamp that is

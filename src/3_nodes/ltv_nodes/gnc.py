@@ -12,7 +12,7 @@ import sys
 
 import time
 
-from ltv_nodes.runtime import LOCKSTEP, LtvNode, PhaseLock, TimingStats, main_for, wait_until
+from ltv_nodes.runtime import LOCKSTEP, LtvNode, PhaseLock, TimingStats, main_for, run_phase_locked
 from ltv_gnc.navigation import NavEstimate
 from ltv_msgs_py.contract import COMMAND, FAULTS, STAMP_INDEX, STATUS, TRUTH, MalformedMessage
 from ltv_msgs_py.ros import array_bytes, checked_tick, read_array_bytes, read_imu_bytes, read_pose_bytes
@@ -26,12 +26,12 @@ class GncNode(LtvNode):
         super().__init__()
         self.gnc = self.system.gnc
         self.gnc.prepare()  # the compiled kernels loaded before the flight, not at its first tick
-        # event driven in real time too (each stamp answered once); timing = wall period between answers
+        # real time: each stamp answered at most once (at its due time); timing = wall period between answers
         self.timing = TimingStats(self.gnc.period_s) if self.mode != LOCKSTEP else None
         self.state = self.gnc.initial_state()
         self.n_gnc = self.ticks("gnc_hz")
         self.truth_fed = self.system.truth_fed
-        self.next_k = 0  # lockstep: the next GNC tick
+        self.next_k = 0  # the next GNC tick (lockstep); real time: no tick below it is answered any more
         self.pub = {k: self.publisher(k) for k in ("command", "status")}
         self.inbox: dict[str, dict[int, tuple]] = {"imu": {}, "pose": {}, "truth": {}, "faults": {}}
         # with faults the plant's faults message of each tick says whether a PoseStamped is coming
@@ -45,38 +45,36 @@ class GncNode(LtvNode):
             self.subscription("truth", lambda m: self.on_input("truth", m), raw=True)
         # real time: each complete sensor tick is answered at a fixed delay after the plant's tick
         # (PhaseLock), the newest one when the GNC is behind
-        self.phase = PhaseLock(self.base_period, self.REALTIME_INPUT_MARGIN * self.base_period)
+        self.phase = PhaseLock(self.base_period, min(self.REALTIME_INPUT_MARGIN_S, 0.25 * self.base_period))
         self.rt_ready: int | None = None  # the newest complete GNC tick not answered yet
 
-    REALTIME_INPUT_MARGIN = 0.2
-    """Real time: the GNC answers a tick this fraction of the plant's period (4 ms at 50 Hz) after the earliest
-    its inputs came in over the last ticks (:class:`PhaseLock`), and its command is in long before the plant's
-    next tick.  Measured at a quiet hour (``tools/bench_graph.py --realtime``): the sensors' messages came
-    p50 0.6, p99 1.6-2.7 ms later than the least; with 2 ms, 9-35 ticks of 1063 came after their due time."""
+    REALTIME_INPUT_MARGIN_S = 0.004
+    """Real time: the GNC answers a tick this long (at most a quarter of the plant's period, so that its command
+    is in before the plant's next tick) after the earliest its inputs came in over the last 50 GNC ticks
+    (:class:`PhaseLock`).  Measured at a quiet hour (``tools/bench_graph.py --realtime``, 50 Hz): the sensors'
+    messages came p50 0.5-0.7, p99 1.5-2.9 ms later than the least; with 2 ms, 9-35 ticks of 1063 came after
+    their due time, with 4 ms 1-5."""
 
     def run(self, executor, stop) -> None:
         """Lockstep: answer each tick when its inputs are in.  Real time: answer the newest complete
-        sensor tick at its due time (:class:`PhaseLock`), serving the subscriptions until then."""
+        sensor tick at its due time (:func:`run_phase_locked`), serving the subscriptions until then."""
         if self.mode == LOCKSTEP:
             super().run(executor, stop)
             return
         self.become_ready()
-        finished = lambda: stop["flag"]  # noqa: E731
-        answer = self.timed(self.try_step)  # counted in busy_s; a failure ends the node as a callback's does
-        waited = None
-        while not stop["flag"]:
-            k = self.rt_ready
-            if k is None:
-                executor.spin_once(timeout_sec=0.05)
-                continue
-            if waited != k:  # wait for its due time, then look again: a newer tick may be complete by then
-                waited = k
-                due = self.phase.due(k)
-                if due is not None and wait_until(executor, due, finished):
-                    break
-                continue
-            self.rt_ready = None
-            answer(k)
+        answer = self.timed(self.answer_realtime)  # in busy_s; a failure ends the node as a callback's does
+        run_phase_locked(executor, self.phase, lambda: self.rt_ready, answer, lambda: stop["flag"],
+                         lambda: self.callbacks)
+
+    def answer_realtime(self, k: int) -> None:
+        self.rt_ready = None
+        self.try_step(k)
+
+    def _forget_below(self, k: int) -> None:
+        """Real time: the inputs of ticks below k are never used (answered, or superseded by a newer tick)."""
+        for box in self.inbox.values():
+            for old in [kk for kk in box if kk < k]:
+                del box[old]
 
     def on_input(self, key: str, raw: bytes) -> None:
         try:
@@ -99,14 +97,14 @@ class GncNode(LtvNode):
             return
         box = self.inbox[key]
         if self.mode != LOCKSTEP:
-            if k % self.n_gnc != 0:
+            if k % self.n_gnc != 0 or k < self.next_k:  # not a GNC tick, or one answered or superseded
                 return
             box[k] = (t, value)
-            for old in [kk for kk in box if kk < k]:  # real time: a tick older than the newest is never answered
-                del box[old]
-            if self.ready(k) and (self.rt_ready is None or k > self.rt_ready) and k >= self.next_k:
-                self.rt_ready = k  # answered by run() at its due time
-                self.phase.observe(k, time.perf_counter())
+            if self.ready(k) and (self.rt_ready is None or k > self.rt_ready):
+                self.rt_ready = k  # answered by run() at its due time; an older tick never is
+                self._forget_below(k)
+                if k > 0:  # tick 0 is published before the plant's timer starts: not on its grid
+                    self.phase.observe(k, time.perf_counter())
             return
         # exact acceptance (lockstep): only the inputs of the next GNC tick, once each; the sensor ticks
         # in between (sensors faster than the GNC) are expected and ignored
@@ -140,6 +138,8 @@ class GncNode(LtvNode):
             self.inbox["faults"].pop(k)
         truth = self.inbox["truth"].pop(k)[1] if self.truth_fed else None
         self.next_k = k + self.n_gnc
+        if self.mode != LOCKSTEP:
+            self._forget_below(self.next_k)
         self.step(t, SensorReadings(pos, q, w, f), truth)
 
     def step(self, t: float, readings: SensorReadings, truth) -> None:

@@ -129,14 +129,19 @@ class PhaseLock:
 
     The plant publishes tick k at its wall-clock deadline d0 + k T (``period_s``: the plant's
     period, T); the inputs of tick k reach this node a chain's latency later, which varies from tick
-    to tick by the other processes' scheduling.  ``offset`` is the least of (arrival - k T) over the
-    last ``window`` ticks observed: the plant's grid plus the chain's least latency on the wall clock
-    (the plant skipping deadlines shifts its grid by whole periods; the window forgets the old grid
-    within ``window`` ticks).  ``due(k)`` = offset + k T + ``margin_s``: the inputs of a tick arrive
-    within the margin of their least latency at a quiet hour, so the answers keep the plant's period
-    and the variation of the chain before this node does not reach its output.  An input that arrives
-    after its tick's due time is answered at once (late: :attr:`late`); the first tick is answered
-    when it arrives."""
+    to tick with the other processes' scheduling.  ``offset`` is the least of (arrival - k T) over the
+    last ``window`` ticks observed (ticks of this node, not plant ticks): the plant's grid plus the
+    chain's least latency on the wall clock.  ``due(k)`` = offset + k T + ``margin_s``: the inputs of
+    a tick arrive within the margin of their least latency at a quiet hour, so the answers keep the
+    plant's period and the variation of the chain before this node does not reach its output.
+
+    An input that arrives after its tick's due time is answered at once, late (:attr:`late`; the
+    arrival is when this node takes the message, so its own delays count too).  When the plant skips
+    deadlines its grid moves on by whole periods: :data:`RESYNC_TICKS` ticks in a row more than half a
+    period after the least latency mean a new grid, and the window restarts from them
+    (:attr:`resyncs`) instead of answering late until the old grid has left the window."""
+
+    RESYNC_TICKS = 3
 
     def __init__(self, period_s: float, margin_s: float, window: int = 50):
         from collections import deque
@@ -145,7 +150,9 @@ class PhaseLock:
         self.offsets = deque(maxlen=window)
         self.offset: float | None = None
         self.late = 0  # ticks whose inputs were complete only after their due time
+        self.resyncs = 0  # times the window restarted on a plant grid moved on by skipped deadlines
         self.spread: list[float] = []  # per tick: how much later than the least latency its inputs came [s]
+        self._behind: list[float] = []  # the offsets of the last ticks in a row more than T/2 above the least
 
     def observe(self, k: int, arrival: float) -> None:
         """The inputs of tick k were complete at wall time ``arrival``."""
@@ -155,6 +162,17 @@ class PhaseLock:
         x = arrival - k * self.period_s
         if self.offset is not None:
             self.spread.append(max(0.0, x - self.offset))
+            if x - self.offset > 0.5 * self.period_s:
+                self._behind.append(x)
+                if len(self._behind) >= self.RESYNC_TICKS:  # the plant's grid has moved on
+                    self.offsets.clear()
+                    self.offsets.extend(self._behind)
+                    self.offset = min(self._behind)
+                    self._behind.clear()
+                    self.resyncs += 1
+                    return
+            else:
+                self._behind.clear()
         if len(self.offsets) == self.offsets.maxlen and self.offsets[0] == self.offset:
             self.offsets.append(x)
             self.offset = min(self.offsets)  # the least one leaves the window
@@ -163,8 +181,10 @@ class PhaseLock:
             self.offset = x if self.offset is None else min(self.offset, x)
 
     def report(self) -> dict:
-        """The margin, the late ticks and the spread of the inputs' latency above the least (p50, p99, max)."""
-        out = {"margin_ms": self.margin_s * 1e3, "late_inputs": self.late, "ticks": len(self.spread)}
+        """The margin, the late ticks, the resyncs and the spread of the inputs' latency above the least
+        (p50, p99, max; over ``ticks`` ticks)."""
+        out = {"margin_ms": self.margin_s * 1e3, "late_inputs": self.late, "resyncs": self.resyncs,
+               "ticks": len(self.spread)}
         if self.spread:
             import numpy as np
 
@@ -178,6 +198,45 @@ class PhaseLock:
         if self.offset is None:
             return None
         return self.offset + k * self.period_s + self.margin_s
+
+
+DRAIN_S = 0.0005
+"""How long :func:`run_phase_locked` at most takes the messages already queued before it answers."""
+
+
+def run_phase_locked(executor, lock: PhaseLock, newest, answer, finished, callbacks,
+                     clock=time.perf_counter, sleep=time.sleep) -> None:
+    """The real-time loop of a node that answers each tick at its due time (:class:`PhaseLock`).
+
+    ``newest()`` is the newest complete tick not answered yet (None: none; the subscriptions' callbacks,
+    served by ``executor``, make ticks complete and ``lock.observe`` them); ``answer(k)`` answers it.
+    Until a tick's due time the callbacks are served (:func:`wait_until`); at the due time the messages
+    already queued are taken first (``callbacks()`` counts the callbacks run; at most :data:`DRAIN_S`),
+    so that a node behind answers the newest complete tick, not each tick of its backlog in turn, and a
+    newer tick waits for its own due time.  Stops when ``finished()``; a stop during a wait answers
+    nothing.  ``clock`` and ``sleep`` as in :func:`run_paced`."""
+    waited = None
+    while not finished():
+        k = newest()
+        if k is None:
+            executor.spin_once(timeout_sec=0.05)
+            continue
+        if waited != k:
+            waited = k
+            due = lock.due(k)
+            if due is not None and wait_until(executor, due, finished, clock=clock, sleep=sleep):
+                return
+        end = clock() + DRAIN_S
+        while clock() < end:  # what is queued already: a newer complete tick supersedes k
+            before = callbacks()
+            executor.spin_once(timeout_sec=0.0)
+            if finished():
+                return
+            if callbacks() == before:
+                break
+        if newest() != k:
+            continue  # a newer tick: its own due time (at once if past)
+        answer(k)
 
 
 class LtvNode(Node):
