@@ -119,6 +119,8 @@ def realtime(scenario: str, runs: int) -> None:
                   f"{phase['spread_p99_ms']:.2f} max {phase['spread_max_ms']:.2f} ms (the GNC answers "
                   f"{phase['margin_ms']:g} ms after the least; {phase.get('resyncs')} resyncs on a plant that "
                   f"skipped deadlines)")
+            print(f"  the GNC's answers after their due time: p50 {phase['answer_lateness_p50_ms']:.2f} p99 "
+                  f"{phase['answer_lateness_p99_ms']:.2f} max {phase['answer_lateness_max_ms']:.2f} ms")
         floor = machine_floor(timing["gnc"]["period_s"])
         print(f"  machine floor right after (one bare paced process, {floor['samples']} periods of "
               f"{1e3 * floor['period_s']:.0f} ms, no ROS): p50 {floor['jitter_p50_ms']:.2f} "

@@ -3,7 +3,9 @@
 It uses only the public contract (docs/interface.md): it reads
 ``/ltv/sensors/imu`` and ``/ltv/sensors/pose`` and answers each sensor tick
 where it is due with ``/ltv/gnc/command`` (and ``/ltv/gnc/status``) carrying
-the same stamp.  In ``navigation: truth`` mode it also reads the truth state,
+the same stamp: in lockstep as soon as the tick's inputs are in, in real time at
+the tick's due time (:class:`ltv_nodes.runtime.PhaseLock`), the newest complete
+tick when it is behind.  In ``navigation: truth`` mode it also reads the truth state,
 for comparison with the paper's truth-fed GNC.
 """
 from __future__ import annotations

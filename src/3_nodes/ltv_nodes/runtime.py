@@ -153,6 +153,7 @@ class PhaseLock:
         self.resyncs = 0  # times the window restarted on a plant grid moved on by skipped deadlines
         self.spread: list[float] = []  # per tick: how much later than the least latency its inputs came [s]
         self._behind: list[float] = []  # the offsets of the last ticks in a row more than T/2 above the least
+        self.lateness: list[float] = []  # per answer: how long after its due time it was made [s]
 
     def observe(self, k: int, arrival: float) -> None:
         """The inputs of tick k were complete at wall time ``arrival``."""
@@ -181,16 +182,17 @@ class PhaseLock:
             self.offset = x if self.offset is None else min(self.offset, x)
 
     def report(self) -> dict:
-        """The margin, the late ticks, the resyncs and the spread of the inputs' latency above the least
-        (p50, p99, max; over ``ticks`` ticks)."""
+        """The margin, the late ticks, the resyncs, the spread of the inputs' latency above the least (p50,
+        p99, max; over ``ticks`` ticks) and how long after their due time the answers were made."""
         out = {"margin_ms": self.margin_s * 1e3, "late_inputs": self.late, "resyncs": self.resyncs,
                "ticks": len(self.spread)}
-        if self.spread:
-            import numpy as np
+        import numpy as np
 
-            a = np.array(self.spread) * 1e3
-            out.update(spread_p50_ms=float(np.percentile(a, 50)), spread_p99_ms=float(np.percentile(a, 99)),
-                       spread_max_ms=float(a.max()))
+        for name, values in (("spread", self.spread), ("answer_lateness", self.lateness)):
+            if values:
+                a = np.array(values) * 1e3
+                out.update({f"{name}_p50_ms": float(np.percentile(a, 50)), f"{name}_p99_ms": float(np.percentile(a, 99)),
+                            f"{name}_max_ms": float(a.max())})
         return out
 
     def due(self, k: int) -> float | None:
@@ -215,7 +217,7 @@ def run_phase_locked(executor, lock: PhaseLock, newest, answer, finished, callba
     so that a node behind answers the newest complete tick, not each tick of its backlog in turn, and a
     newer tick waits for its own due time.  Stops when ``finished()``; a stop during a wait answers
     nothing.  ``clock`` and ``sleep`` as in :func:`run_paced`."""
-    waited = None
+    waited = due = None
     while not finished():
         k = newest()
         if k is None:
@@ -236,6 +238,8 @@ def run_phase_locked(executor, lock: PhaseLock, newest, answer, finished, callba
                 break
         if newest() != k:
             continue  # a newer tick: its own due time (at once if past)
+        if due is not None:
+            lock.lateness.append(clock() - due)  # the answer's delay: waking up, or inputs after the due time
         answer(k)
 
 
