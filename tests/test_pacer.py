@@ -166,7 +166,9 @@ def test_phase_lock_follows_the_plant_after_it_skips_deadlines():
             assert arrivals[k] <= lock.due(k) <= arrivals[k] + 0.002 + 1e-9
         if k >= 150:  # the window holds the least latency on the new grid again
             assert lock.due(k) == pytest.approx(D0 + (k + 2) * T + LEAST + 0.002, abs=1e-9)
-    assert lock.resyncs == 1 and lock.late == 3  # the three ticks that showed the new grid
+    # the first two ticks that showed the new grid were answered late; the third is held to its due time
+    assert lock.resyncs == 1 and lock.late == 2
+    assert max(lock.spread) <= 0.0008 + 1e-9  # measured on the new grid, not the skipped periods
 
 
 # -- run_phase_locked: the real-time GNC's loop on a simulated clock -------------------------------------
@@ -221,6 +223,7 @@ def test_the_loop_answers_each_tick_at_its_due_time():
     assert feed.answers[0][0] == pytest.approx(arrivals[0], abs=1e-9)  # the first: as it comes
     for t, k in feed.answers[1:]:
         assert t == pytest.approx(D0 + k * T + LEAST + 0.002, abs=1e-9)  # the grid, not the arrivals
+    assert max(abs(x) for x in feed.lock.lateness) < 1e-9  # each made at its due time
 
 
 def test_a_loop_behind_answers_the_newest_complete_tick_not_its_backlog():
@@ -232,6 +235,12 @@ def test_a_loop_behind_answers_the_newest_complete_tick_not_its_backlog():
     ks = [k for _t, k in feed.answers]
     assert 42 in ks and 40 not in ks and 41 not in ks  # the backlog is superseded, never answered
     assert ks == sorted(ks) and len(ks) == len(set(ks))
+    t42 = dict((k, t) for t, k in feed.answers)[42]
+    assert t42 == pytest.approx(late, abs=1e-9)  # late: answered at once, not held back
+    assert feed.lock.resyncs == 0  # ticks taken together after a hold-up are not a new plant grid
+    for t, k in feed.answers:
+        if k > 42:
+            assert t == pytest.approx(D0 + k * T + LEAST + 0.002, abs=1e-9)  # back on the grid at once
 
 
 def test_a_stop_during_the_wait_answers_nothing_more():

@@ -119,6 +119,7 @@ def realtime(scenario: str, runs: int) -> None:
                   f"{phase['spread_p99_ms']:.2f} max {phase['spread_max_ms']:.2f} ms (the GNC answers "
                   f"{phase['margin_ms']:g} ms after the least; {phase.get('resyncs')} resyncs on a plant that "
                   f"skipped deadlines)")
+        if "answer_lateness_p99_ms" in phase:
             print(f"  the GNC's answers after their due time: p50 {phase['answer_lateness_p50_ms']:.2f} p99 "
                   f"{phase['answer_lateness_p99_ms']:.2f} max {phase['answer_lateness_max_ms']:.2f} ms")
         floor = machine_floor(timing["gnc"]["period_s"])

@@ -89,9 +89,9 @@ software on a fixed-rate loop would, it answers a tick at a fixed delay after
 the plant's tick, not whenever its sensor messages happen to come in: 4 ms
 (at most a quarter of the plant's period) after the earliest its inputs came
 in over its last 50 ticks, so the variation of the sensors' latency does not
-reach its period.  When it is behind it answers the newest complete tick and
-never the older ones (the first tick is answered as it comes; when the plant
-skips deadlines the GNC follows the plant's new grid after 3 ticks).  What
+reach its period.  When it is behind it answers the newest complete tick it
+has and skips the older ones (the first tick is answered as it comes; when
+the plant skips deadlines the GNC follows the plant's new grid after 3 ticks).  What
 real time costs is
 counted, not hidden: `realtime` in `summary.json` (also printed at the end of
 the run) gives the plant ticks, the plant timer periods that ran late

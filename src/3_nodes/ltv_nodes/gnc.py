@@ -101,6 +101,9 @@ class GncNode(LtvNode):
         if self.mode != LOCKSTEP:
             if k % self.n_gnc != 0 or k < self.next_k:  # not a GNC tick, or one answered or superseded
                 return
+            if k in box:  # each stamp once on each topic, as in lockstep
+                self.reject(key, f"a second message for tick {k}", "duplicate")
+                return
             box[k] = (t, value)
             if self.ready(k) and (self.rt_ready is None or k > self.rt_ready):
                 self.rt_ready = k  # answered by run() at its due time; an older tick never is

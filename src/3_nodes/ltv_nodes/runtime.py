@@ -138,8 +138,10 @@ class PhaseLock:
     An input that arrives after its tick's due time is answered at once, late (:attr:`late`; the
     arrival is when this node takes the message, so its own delays count too).  When the plant skips
     deadlines its grid moves on by whole periods: :data:`RESYNC_TICKS` ticks in a row more than half a
-    period after the least latency mean a new grid, and the window restarts from them
-    (:attr:`resyncs`) instead of answering late until the old grid has left the window."""
+    period after the least latency, and agreeing on the new grid to within half a period, mean a new
+    grid, and the window restarts from them (:attr:`resyncs`) instead of answering late until the old
+    grid has left the window.  (Ticks that this node takes together after it was held up are behind
+    by different whole periods: they are late, not a new grid.)"""
 
     RESYNC_TICKS = 3
 
@@ -158,22 +160,32 @@ class PhaseLock:
     def observe(self, k: int, arrival: float) -> None:
         """The inputs of tick k were complete at wall time ``arrival``."""
         due = self.due(k)
-        if due is not None and arrival > due:
-            self.late += 1
+        late = due is not None and arrival > due
         x = arrival - k * self.period_s
         if self.offset is not None:
-            self.spread.append(max(0.0, x - self.offset))
             if x - self.offset > 0.5 * self.period_s:
+                # behind the grid: the plant's grid moved on (its ticks agree on the new one), or this node was
+                # held up and takes several ticks at once (their offsets differ by whole periods: no new grid)
+                if self._behind and abs(x - self._behind[0]) >= 0.5 * self.period_s:
+                    self._behind.clear()
                 self._behind.append(x)
                 if len(self._behind) >= self.RESYNC_TICKS:  # the plant's grid has moved on
-                    self.offsets.clear()
-                    self.offsets.extend(self._behind)
-                    self.offset = min(self._behind)
+                    behind = list(self._behind)
                     self._behind.clear()
+                    self.offsets.clear()
+                    self.offsets.extend(behind)
+                    self.offset = min(behind)
                     self.resyncs += 1
+                    # this tick is held to its due time on the new grid (not late); the spread of the ticks that
+                    # showed the new grid is measured on it
+                    self.spread[len(self.spread) - len(behind) + 1:] = [b - self.offset for b in behind[:-1]]
+                    self.spread.append(x - self.offset)
                     return
             else:
                 self._behind.clear()
+            self.spread.append(max(0.0, x - self.offset))
+        if late:
+            self.late += 1
         if len(self.offsets) == self.offsets.maxlen and self.offsets[0] == self.offset:
             self.offsets.append(x)
             self.offset = min(self.offsets)  # the least one leaves the window
@@ -217,10 +229,10 @@ def run_phase_locked(executor, lock: PhaseLock, newest, answer, finished, callba
     so that a node behind answers the newest complete tick, not each tick of its backlog in turn, and a
     newer tick waits for its own due time.  Stops when ``finished()``; a stop during a wait answers
     nothing.  ``clock`` and ``sleep`` as in :func:`run_paced`."""
-    waited = due = None
+    waited = due = answered = None
     while not finished():
         k = newest()
-        if k is None:
+        if k is None or k == answered:  # (an answer that did not take the tick: never answered twice)
             executor.spin_once(timeout_sec=0.05)
             continue
         if waited != k:
@@ -240,6 +252,7 @@ def run_phase_locked(executor, lock: PhaseLock, newest, answer, finished, callba
             continue  # a newer tick: its own due time (at once if past)
         if due is not None:
             lock.lateness.append(clock() - due)  # the answer's delay: waking up, or inputs after the due time
+        answered = k
         answer(k)
 
 
