@@ -11,7 +11,6 @@ for comparison with the paper's truth-fed GNC.
 from __future__ import annotations
 
 import sys
-
 import time
 
 from ltv_nodes.runtime import LOCKSTEP, LtvNode, PhaseLock, TimingStats, main_for, run_phase_locked
@@ -156,8 +155,6 @@ class GncNode(LtvNode):
                                                             c.roll_cmd)))
         self.pub["status"].publish(array_bytes(STATUS, (t, c.phase, c.vxd, c.vyd, c.pitch_ref_rad, c.throttle_trim,
                                                         c.gimbal_n_trim, *e.position, *e.velocity)))
-
-
 
     def result(self) -> dict:
         out = super().result()

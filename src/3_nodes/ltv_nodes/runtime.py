@@ -54,15 +54,35 @@ class TimingStats:
         import numpy as np
 
         p = np.array(self.periods)
-        jitter = np.abs(p - self.period_s)
         return {
             "samples": int(p.size),
             "period_s": self.period_s,
-            "jitter_p50_ms": float(np.percentile(jitter, 50) * 1e3),
-            "jitter_p99_ms": float(np.percentile(jitter, 99) * 1e3),
-            "jitter_max_ms": float(jitter.max() * 1e3),
+            **ms_percentiles("jitter", np.abs(p - self.period_s)),
             "missed_deadlines": int(np.sum(p > 1.5 * self.period_s)),
         }
+
+
+def ms_percentiles(name: str, seconds) -> dict:
+    """``{name}_p50_ms``, ``{name}_p99_ms``, ``{name}_max_ms`` of durations given in seconds (not empty)."""
+    import numpy as np
+
+    a = np.asarray(seconds, dtype=float)
+    return {f"{name}_p50_ms": float(np.percentile(a, 50) * 1e3), f"{name}_p99_ms": float(np.percentile(a, 99) * 1e3),
+            f"{name}_max_ms": float(a.max() * 1e3)}
+
+
+def take_queued(executor, limit_s: float, callbacks, finished=lambda: False, clock=time.perf_counter) -> bool:
+    """Run the callbacks whose messages are already queued, without waiting for more (at most ``limit_s``;
+    ``callbacks()`` counts the callbacks run).  Returns True when ``finished()`` became true."""
+    end = clock() + limit_s
+    while clock() < end:
+        before = callbacks()
+        executor.spin_once(timeout_sec=0.0)
+        if finished():
+            return True
+        if callbacks() == before:
+            break
+    return False
 
 
 PACER_MARGIN_S = 0.0008
@@ -198,13 +218,9 @@ class PhaseLock:
         p99, max; over ``ticks`` ticks) and how long after their due time the answers were made."""
         out = {"margin_ms": self.margin_s * 1e3, "late_inputs": self.late, "resyncs": self.resyncs,
                "ticks": len(self.spread)}
-        import numpy as np
-
         for name, values in (("spread", self.spread), ("answer_lateness", self.lateness)):
             if values:
-                a = np.array(values) * 1e3
-                out.update({f"{name}_p50_ms": float(np.percentile(a, 50)), f"{name}_p99_ms": float(np.percentile(a, 99)),
-                            f"{name}_max_ms": float(a.max())})
+                out.update(ms_percentiles(name, values))
         return out
 
     def due(self, k: int) -> float | None:
@@ -240,14 +256,8 @@ def run_phase_locked(executor, lock: PhaseLock, newest, answer, finished, callba
             due = lock.due(k)
             if due is not None and wait_until(executor, due, finished, clock=clock, sleep=sleep):
                 return
-        end = clock() + DRAIN_S
-        while clock() < end:  # what is queued already: a newer complete tick supersedes k
-            before = callbacks()
-            executor.spin_once(timeout_sec=0.0)
-            if finished():
-                return
-            if callbacks() == before:
-                break
+        if take_queued(executor, DRAIN_S, callbacks, finished, clock):  # a newer complete tick supersedes k
+            return
         if newest() != k:
             continue  # a newer tick: its own due time (at once if past)
         if due is not None:

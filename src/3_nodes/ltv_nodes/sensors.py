@@ -13,7 +13,7 @@ import math
 import sys
 import time
 
-from ltv_nodes.runtime import LOCKSTEP, LtvNode, TimingStats, main_for
+from ltv_nodes.runtime import LOCKSTEP, LtvNode, TimingStats, main_for, take_queued
 from ltv_msgs_py import contract
 from ltv_msgs_py.contract import FAULTS, TRUTH, WIND, MalformedMessage
 from ltv_msgs_py.ros import array_bytes, checked_tick, imu_bytes, pose_bytes, read_array_bytes, tick_of
@@ -93,12 +93,7 @@ class SensorsNode(LtvNode):
         publishing and count them as skipped, so that published + skipped covers every tick the plant
         stepped however far behind this node was when it was stopped."""
         self.draining = True
-        deadline = time.monotonic() + limit_s
-        while time.monotonic() < deadline:
-            before = self.callbacks
-            executor.spin_once(timeout_sec=0.0)
-            if self.callbacks == before:
-                break
+        take_queued(executor, limit_s, lambda: self.callbacks)
 
     def on_truth(self, raw: bytes) -> None:
         try:
