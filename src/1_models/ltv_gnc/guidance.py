@@ -165,19 +165,19 @@ full model (case 2, 7 m/s).  The capability guidance starts the stop over x_d V_
 (the vehicle is that far behind its reference); the planner models V_x as this first-order lag."""
 
 
-@kernel
+@kernel(inline=True)
 def _min(a, b):
     """min(a, b) as Python's builtin computes it (the first one unless the second is smaller)."""
     return b if b < a else a
 
 
-@kernel
+@kernel(inline=True)
 def _max(a, b):
     """max(a, b) as Python's builtin computes it."""
     return b if b > a else a
 
 
-@kernel
+@kernel(inline=True)
 def _slew(value, target, max_step):
     """Move ``value`` toward ``target`` by at most ``max_step`` (<= 0: jump to the target)."""
     if max_step <= 0.0:
@@ -186,7 +186,7 @@ def _slew(value, target, max_step):
     return up if target > up else (down if target < down else target)
 
 
-@kernel
+@kernel(inline=True)
 def _move_reference(x_ref, v_ref, target, v_max, a_max, t):
     """Move a position reference toward ``target`` with |v| <= v_max and |dv/dt| <= a_max.
 
@@ -204,7 +204,7 @@ def _move_reference(x_ref, v_ref, target, v_max, a_max, t):
     return x_new, v_new
 
 
-@kernel
+@kernel(inline=True)
 def _stop_distance(speed, accel):
     """Distance to slew ``speed`` to 0 at ``accel`` (0 for a raw step, accel <= 0)."""
     if accel <= 0.0:
@@ -212,7 +212,7 @@ def _stop_distance(speed, accel):
     return speed * speed / (2.0 * accel)
 
 
-@kernel
+@kernel(inline=True)
 def _limit(u, limit):
     """Saturate a linear-coordinate signal to +-limit (limit <= 0: no limit)."""
     return u if limit <= 0.0 else clip_kernel(u, -limit, limit)

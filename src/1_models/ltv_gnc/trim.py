@@ -35,7 +35,7 @@ class Trim(NamedTuple):
     iterations: int
 
 
-@kernel
+@kernel(inline=True)
 def _residual_of(p, s, u, k_drag, vx, vy, altitude, mass, q3, xt, yt):
     """Residual of eqs. (40)-(41) at unknowns (q3, X^T, Y^T): (ax, ay, N/C) of the plant's loads.
 
@@ -51,7 +51,7 @@ def _residual_of(p, s, u, k_drag, vx, vy, altitude, mass, q3, xt, yt):
     return ld[12], ld[13], ld[8] / ld[17]
 
 
-@kernel
+@kernel(inline=True)
 def _trim_vectors(p, wind_x, wind_y, wind_z):
     """The state and input vectors of :func:`_residual_of` (state on the trim plane, no faults)."""
     return np.zeros(N_STATE), unfaulted_inputs(p, 0.0, 0.0, 0.0, 0.0, wind_x, wind_y, wind_z)
@@ -66,7 +66,7 @@ def residual(model: PlantModel, vx, vy, altitude, mass, unknowns, wind=(0.0, 0.0
     return np.array(_residual_of(p, s, u, k_drag, float(vx), float(vy), float(altitude), float(mass), q3, xt, yt))
 
 
-@kernel
+@kernel(inline=True)
 def _solve3(a00, a10, a20, a01, a11, a21, a02, a12, a22, b0, b1, b2):
     """Solve A x = b for a 3x3 A given by its columns (Cramer's rule).
 

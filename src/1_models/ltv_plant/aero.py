@@ -24,7 +24,7 @@ RE_MIN = 1.0
 RE_MAX = 1.0e6
 
 
-@kernel
+@kernel(inline=True)
 def sphere_cd(reynolds):
     """Drag coefficient of a sphere at Reynolds number ``reynolds`` (a float, clamped; compiled)."""
     re = clip_kernel(reynolds, RE_MIN, RE_MAX)

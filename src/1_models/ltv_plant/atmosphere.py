@@ -20,20 +20,20 @@ EARTH_RADIUS_GEOPOTENTIAL_M = 6356766.0
 """Earth radius of the geometric -> geopotential conversion (US Standard Atmosphere 1976)."""
 
 
-@kernel
+@kernel(inline=True)
 def geopotential_altitude(h):
     """Geopotential altitude H [m] of the geometric altitude h [m] (clamped at 0)."""
     hc = max(h, 0.0)
     return EARTH_RADIUS_GEOPOTENTIAL_M * hc / (EARTH_RADIUS_GEOPOTENTIAL_M + hc)
 
 
-@kernel
+@kernel(inline=True)
 def temperature(h):
     """ISA temperature [K] at geometric altitude h [m] (clamped at 0)."""
     return ISA_T0 - ISA_LAPSE * geopotential_altitude(h)
 
 
-@kernel
+@kernel(inline=True)
 def density_viscosity(h):
     """Return (rho [kg/m^3], mu [Pa s]) at altitude h [m] (a float; compiled, :mod:`ltv_plant.jit`)."""
     t = temperature(h)

@@ -154,7 +154,7 @@ def roll_deflection_from_thrusters(d1, d2, d3, d4):
     return 0.5 * (d2 + d4 - d1 - d3)
 
 
-@kernel
+@kernel(inline=True)
 def mass_properties(p, mass):
     """Centre of mass and inertia at the current mass, linear in mass (Table 12, 5.1a).
 
@@ -169,7 +169,7 @@ def mass_properties(p, mass):
             k * (p[P_C0] + s * (p[P_C1] - p[P_C0])))
 
 
-@kernel
+@kernel(inline=True)
 def drag_factor(p, y, wx, wy, wz):
     """k = S rho V Cd / 2 of eqs. (22)-(23) (X^A = -k u) at altitude ``y`` for the air-relative
     velocity (wx, wy, wz) (local frame); 0 without aerodynamics.  It depends on neither the attitude
@@ -192,13 +192,13 @@ def loads_of(s, u, p):
     return loads_at(s, u, p, s[MASS], state_drag_factor(s, u, p))
 
 
-@kernel
+@kernel(inline=True)
 def state_drag_factor(s, u, p):
     """:func:`drag_factor` at the altitude and the air-relative velocity V - W of state ``s``, inputs ``u``."""
     return drag_factor(p, s[1], s[3] - u[U_WIND_X], s[4] - u[U_WIND_Y], s[5] - u[U_WIND_Z])
 
 
-@kernel
+@kernel(inline=True)
 def loads_at(s, u, p, mass, k_drag):
     """:func:`loads_of` with the mass (in place of the state's) and the drag factor given."""
     vx, vy, vz = s[3], s[4], s[5]
@@ -243,7 +243,7 @@ def loads_at(s, u, p, mass, k_drag):
 
 @kernel
 def derivatives_into(d, s, u, p, free, mass_floor):
-    """Time derivative of the state vector ``s``, written into ``d`` (returned).
+    """Time derivative of the state vector ``s``, written into ``d``.
 
     ``free`` is 1 in flight and 0 while the vehicle rests on the pad (the pad reaction cancels
     the translational and rotational accelerations).  The loads see the mass as at least
@@ -280,13 +280,14 @@ def derivatives_into(d, s, u, p, free, mass_floor):
     d[14] = 0.0 * d_t if u[U_THROTTLE_HOLD] != 0.0 else (u_t - d_t) / u[U_TAU_THROTTLE]
     d[15] = 0.0 * d_n if u[U_HOLD_N] != 0.0 else clip((u_n - d_n) / p[P_TAU_N], -rn, rn)
     d[16] = 0.0 * d_m if u[U_HOLD_M] != 0.0 else clip((u_m - d_m) / p[P_TAU_M], -rm, rm)
-    return d
 
 
 @kernel
 def derivatives_of(s, u, p, free, mass_floor):
     """:func:`derivatives_into` a new array."""
-    return derivatives_into(np.empty(N_STATE), s, u, p, free, mass_floor)
+    d = np.empty(N_STATE)
+    derivatives_into(d, s, u, p, free, mass_floor)
+    return d
 
 
 @kernel
@@ -452,7 +453,7 @@ def unfaulted_inputs(p, throttle_cmd, gimbal_n_cmd, gimbal_m_cmd, roll_deflectio
                                  wind_x, wind_y, wind_z)
 
 
-@kernel
+@kernel(inline=True)
 def unfaulted_inputs_into(u, p, throttle_cmd, gimbal_n_cmd, gimbal_m_cmd, roll_deflection, wind_x, wind_y, wind_z):
     """:func:`unfaulted_inputs` written into ``u`` (returned)."""
     u[U_THROTTLE], u[U_GIMBAL_N], u[U_GIMBAL_M], u[U_ROLL] = throttle_cmd, gimbal_n_cmd, gimbal_m_cmd, roll_deflection

@@ -10,7 +10,7 @@ import numpy as np
 from .jit import kernel
 
 
-@kernel
+@kernel(inline=True)
 def stage(out, s, k, c):
     """The stage point s + c k, written into ``out`` (returned)."""
     for i in range(s.shape[0]):
@@ -18,7 +18,7 @@ def stage(out, s, k, c):
     return out
 
 
-@kernel
+@kernel(inline=True)
 def combine(out, s, k1, k2, k3, k4, h):
     """The RK4 step s + h/6 (k1 + 2 k2 + 2 k3 + k4), written into ``out`` (returned)."""
     h6 = h / 6.0

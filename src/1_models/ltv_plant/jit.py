@@ -53,8 +53,9 @@ class _Deferred:
     puts the compiled functions in place of these stand-ins in the model's modules, so kernels
     that call kernels see compiled functions."""
 
-    def __init__(self, fn):
+    def __init__(self, fn, flags):
         self.py_func = fn
+        self.flags = flags
         self.compiled = None
         functools.update_wrapper(self, fn)
 
@@ -88,7 +89,7 @@ def _compile_pending() -> None:
 
     _numba = numba
     for d in _PENDING:
-        d.compiled = numba.njit(**_FLAGS)(d.py_func)
+        d.compiled = numba.njit(**d.flags)(d.py_func)
     swap = {id(d): d.compiled for d in _PENDING}
     _PENDING.clear()
     for mod in list(sys.modules.values()):
@@ -100,15 +101,25 @@ def _compile_pending() -> None:
                 names[k] = swap[id(v)]
 
 
-def kernel(fn):
+def kernel(fn=None, *, inline: bool = False):
     """Compile ``fn`` (scalar code on floats and float64 arrays) unless compilation is disabled.
 
+    ``@kernel(inline=True)``: the small functions of the hot paths (a load evaluation, a
+    quaternion rotation, a clip) are inlined into the kernels that call them (numba's
+    ``inline="always"``, on numba's IR: the same operations in the same order, so the same bits),
+    so that a call passes no array descriptors and no reference counts.  Inlining a large
+    function into many callers costs compilation time (paid once per machine, the cache keeps
+    it), so only leaves are marked.
+
     The interpreted function stays reachable as ``py_func`` either way."""
+    if fn is None:
+        return functools.partial(kernel, inline=inline)
+    flags = dict(_FLAGS, inline="always") if inline else _FLAGS
     if not ENABLED:
         fn.py_func = fn
         return fn
     if _numba is not None:  # a module imported after the first kernel call
-        return _numba.njit(**_FLAGS)(fn)
-    d = _Deferred(fn)
+        return _numba.njit(**flags)(fn)
+    d = _Deferred(fn, flags)
     _PENDING.append(d)
     return d

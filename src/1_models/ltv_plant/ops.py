@@ -74,7 +74,7 @@ def _atan2(y, x):
     return float(_np_atan2(y, x))
 
 
-clip_kernel = kernel(_clip_scalar)
+clip_kernel = kernel(_clip_scalar, inline=True)
 """The scalar clip, compiled, for the kernels of :mod:`ltv_plant.jit` (aerodynamics, dynamics)."""
 
 

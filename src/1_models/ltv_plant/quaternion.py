@@ -54,7 +54,7 @@ def error_quaternion(qd, q):
     )
 
 
-rotation_of = kernel(rotation_local_to_body)
+rotation_of = kernel(rotation_local_to_body, inline=True)
 """A_I of eq. (3), compiled (:mod:`ltv_plant.jit`), for the kernels of the plant and the guidance."""
 error_quaternion_of = kernel(error_quaternion)
 """Eq. (17), compiled, for the guidance kernel."""
