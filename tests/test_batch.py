@@ -202,3 +202,72 @@ def test_the_batch_gnc_states_are_the_single_runs_state_vectors_member_by_member
             assert int(batch_state_of(state_b.guidance).phase[i]) == states[i].guidance.phase
             assert [float(v[i]) for v in out_b.command[:4]] == list(out.command[:4])
         assert len(NAV_STATE_FIELDS) == state_b.nav.shape[1]
+
+
+# ----------------------------------------------------------------------------- members on threads
+
+def test_members_spread_over_threads_keep_the_bits_of_their_single_runs(monkeypatch):
+    """The compiled plant and guidance split the members into chunks on several threads; each member still
+    gets the bits of its own scalar run (members on pad, in flight, landing and landed at different ticks
+    sit in different chunks), whatever the number of threads."""
+    import ltv_plant.jit as jit
+
+    monkeypatch.setattr(jit, "MIN_MEMBERS_PER_THREAD", 1)  # chunks of 2-3 members on 3 threads
+    cfg = cfg_of("case1", mission={"altitude_m": 40.0}, sensors={"enabled": True})
+    seeds = [21, 22, 23, 24, 25, 26, 27]
+    calls = []
+    real_pool = jit._thread_pool
+
+    def counting_pool(workers):
+        calls.append(workers)
+        return real_pool(workers)
+
+    monkeypatch.setattr(jit, "_thread_pool", counting_pool)
+    systems, rngs = build_members(cfg, seeds, disperse=True)
+    results = fly_batch(systems, rngs, threads=3)
+    assert 2 in calls  # really on three threads (two beside the calling one) while 3 or more members fly
+    for seed, res in zip(seeds, results):
+        assert_member_matches(cfg, seed, res)
+
+
+def test_over_member_chunks_covers_every_member_once_in_order():
+    from ltv_plant.jit import MIN_MEMBERS_PER_THREAD, over_member_chunks
+
+    for n, threads in ((1000, 2), (1000, 3), (999, 7), (10, 4), (0, 2)):
+        seen = []
+        over_member_chunks(lambda a, b: seen.append((a, b)), n, threads)
+        seen.sort()
+        covered = [i for a, b in seen for i in range(a, b)]
+        assert covered == list(range(n)), (n, threads)
+        expected = max(1, min(threads, n // MIN_MEMBERS_PER_THREAD))
+        assert len(seen) == expected, (n, threads, seen)
+
+
+def test_an_error_in_a_chunk_on_another_thread_reaches_the_caller():
+    from ltv_plant.jit import over_member_chunks
+
+    def call(a, b):
+        if a > 0:
+            raise FloatingPointError(f"chunk {a}-{b}")
+
+    with pytest.raises(FloatingPointError, match="chunk 500-1000"):
+        over_member_chunks(call, 1000, 2)
+
+
+def test_member_threads_from_the_environment(monkeypatch):
+    from ltv_plant import jit
+
+    monkeypatch.setenv(jit.MEMBER_THREADS_ENV, "3")
+    assert jit.member_threads() == 3
+    with jit.using_member_threads(1):
+        assert jit.member_threads() == 1
+    assert jit.member_threads() == 3
+    for bad in ("0", "two", "-1"):
+        monkeypatch.setenv(jit.MEMBER_THREADS_ENV, bad)
+        with pytest.raises(ValueError, match="LTV_MEMBER_THREADS"):
+            jit.member_threads()
+    monkeypatch.delenv(jit.MEMBER_THREADS_ENV)
+    assert jit.member_threads() >= 1
+    with pytest.raises(ValueError, match="whole number"):
+        with jit.using_member_threads(0):
+            pass

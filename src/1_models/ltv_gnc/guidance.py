@@ -36,7 +36,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ltv_plant.dynamics import PlantModel, member_params, model_params
-from ltv_plant.jit import kernel
+from ltv_plant.jit import kernel, over_member_chunks
 from ltv_plant.ops import clip_kernel
 from ltv_plant.quaternion import error_quaternion_of, rotation_of
 
@@ -642,7 +642,8 @@ class Guidance:
         for i, v in enumerate((*pos, *nav.velocity, *nav.quaternion, *nav.body_rates)):
             navs[:, i] = v
         outs = np.empty((n, N_GUIDANCE_OUT))
-        guidance_step_members(guidance_member_params(self, n), member_params(self.model, n), g, navs, outs)
+        gps, ps = guidance_member_params(self, n), member_params(self.model, n)
+        over_member_chunks(lambda a, b: guidance_step_members(gps[a:b], ps[a:b], g[a:b], navs[a:b], outs[a:b]), n)
         c = outs.T
         return g, GuidanceOutput(c[0], c[1], c[2], c[3], c[4].astype(np.int64), c[5], c[6], c[7],
                                                   c[8], c[9])

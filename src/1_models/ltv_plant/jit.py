@@ -123,3 +123,92 @@ def kernel(fn=None, *, inline: bool = False):
     d = _Deferred(fn, flags)
     _PENDING.append(d)
     return d
+
+
+# ----------------------------------------------------------------------------- members on threads
+
+MEMBER_THREADS_ENV = "LTV_MEMBER_THREADS"
+MIN_MEMBERS_PER_THREAD = 64
+"""Below this many members per thread a batch kernel runs on the calling thread alone: handing a
+chunk to another thread costs some tens of microseconds, a member about 2 us."""
+
+_member_threads: list[int] = []  # set by set_member_threads(); else the environment or the CPU count
+_pool: list = []  # [(pid, ThreadPoolExecutor)]: a pool is this process's only (a forked child makes its own)
+
+
+def member_threads() -> int:
+    """How many threads a batch kernel spreads its members over: :func:`set_member_threads`'s number,
+    else ``LTV_MEMBER_THREADS``, else the CPUs this process may run on."""
+    if _member_threads:
+        return _member_threads[-1]
+    env = os.environ.get(MEMBER_THREADS_ENV)
+    if env is not None:
+        try:
+            n = int(env)
+        except ValueError:
+            n = 0
+        if n < 1:
+            raise ValueError(f"{MEMBER_THREADS_ENV}={env!r}: expected a whole number >= 1")
+        return n
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+
+
+def _check_threads(n) -> int:
+    if isinstance(n, bool) or not isinstance(n, int) or n < 1:
+        raise ValueError(f"member threads: {n!r}; expected a whole number >= 1")
+    return n
+
+
+def set_member_threads(n: int) -> None:
+    """Spread the batch kernels' members over ``n`` threads in this process from now on (the
+    campaign's forked workers: the CPUs divided among them)."""
+    _member_threads[:] = [_check_threads(n)]
+
+
+@contextlib.contextmanager
+def using_member_threads(n: int | None):
+    """:func:`member_threads` is ``n`` inside the block (None: unchanged)."""
+    if n is None:
+        yield
+        return
+    _member_threads.append(_check_threads(n))
+    try:
+        yield
+    finally:
+        _member_threads.pop()
+
+
+def over_member_chunks(call, n: int, threads: int | None = None) -> None:
+    """``call(lo, hi)`` for consecutive chunks [lo, hi) of the members 0..n-1, on ``threads`` threads
+    (default :func:`member_threads`); the calling thread flies the first chunk.  Returns once every
+    chunk is done and re-raises the first error.
+
+    ``call`` runs a compiled kernel (``nogil``: it releases the GIL) on the members' rows lo..hi-1.
+    Members never interact and a kernel's scratch arrays are its own per call, so every member
+    gets the same bits however the members are chunked (tests/test_batch.py)."""
+    k = member_threads() if threads is None else threads
+    k = max(1, min(k, n // MIN_MEMBERS_PER_THREAD))
+    if k == 1:
+        call(0, n)
+        return
+    bounds = [n * i // k for i in range(k + 1)]
+    pool = _thread_pool(k - 1)
+    futures = [pool.submit(call, bounds[i], bounds[i + 1]) for i in range(1, k)]
+    try:
+        call(bounds[0], bounds[1])
+    finally:
+        for f in futures:
+            f.result()
+
+
+def _thread_pool(workers: int):
+    from concurrent.futures import ThreadPoolExecutor
+
+    pid = os.getpid()
+    if _pool and (_pool[0][0] != pid or _pool[0][1]._max_workers < workers):
+        if _pool[0][0] == pid:
+            _pool[0][1].shutdown(wait=False)
+        _pool.clear()
+    if not _pool:
+        _pool.append((pid, ThreadPoolExecutor(max_workers=workers, thread_name_prefix="ltv-members")))
+    return _pool[0][1]

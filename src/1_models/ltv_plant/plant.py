@@ -27,6 +27,7 @@ from .dynamics import (IDX, STATE_FIELDS, Controls, PlantModel, input_vector, me
                        output_members, period_step, period_step_members)
 from .faults import (FaultSchedule, PlantFaultInputs, apply_link, apply_rcs, link_initial_state,
                      plant_fault_inputs)
+from .jit import over_member_chunks
 from .quaternion import from_pitch
 
 
@@ -162,8 +163,10 @@ class Plant:
         landed, was_landed = np.array(state.landed, dtype=bool), np.asarray(state.landed, dtype=bool)
         fuel_out, t_state = np.array(state.fuel_out_time_s, dtype=float), np.array(state.t, dtype=float)
         o = np.empty((n, 7))
-        period_step_members(xs, on_pad, armed, landed, fuel_out, t_state, float(t), _member_controls(u, n),
-                            member_params(self.model, n), self.period_s, self.substeps, self.touchdown_arm_altitude_m, o)
+        cs, ps, t = _member_controls(u, n), member_params(self.model, n), float(t)
+        over_member_chunks(lambda a, b: period_step_members(
+            xs[a:b], on_pad[a:b], armed[a:b], landed[a:b], fuel_out[a:b], t_state[a:b], t, cs[a:b], ps[a:b],
+            self.period_s, self.substeps, self.touchdown_arm_altitude_m, o[a:b]), n)
         t_td = np.where(landed & ~was_landed, t_state, state.touchdown.time_s)
         x = tuple(np.ascontiguousarray(xs.T))
         o = np.ascontiguousarray(o.T)

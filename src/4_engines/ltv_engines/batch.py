@@ -38,6 +38,7 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
+from ltv_plant.jit import using_member_threads
 from ltv_plant.plant import PlantState, Touchdown
 
 from ltv_assembly.build import System, build
@@ -213,13 +214,17 @@ threshold set to 0)."""
 
 
 def fly_batch(systems: Sequence[System], rngs: Sequence[dict], trajectory_every: int = 10,
-              progress: Callable | None = None, trajectories: Sequence[bool] | None = None) -> list[MemberResult]:
+              progress: Callable | None = None, trajectories: Sequence[bool] | None = None,
+              threads: int | None = None) -> list[MemberResult]:
     """Fly the members (``systems[i]`` with generators ``rngs[i]``, from :func:`ltv_assembly.build.build`) at once.
 
     Returns one :class:`MemberResult` per member, in input order.  ``progress(t, active, total)``
     is called every 250 ticks (per member when they fly one by one: fewer than ``SCALAR_BELOW``
     members, or faults).  ``trajectories[i]`` False: member i keeps no trajectory (an empty one;
-    a large campaign keeps only a few hundred); default: every member keeps its own."""
+    a large campaign keeps only a few hundred); default: every member keeps its own.  ``threads``: the
+    compiled plant and guidance spread the members over that many threads
+    (:func:`ltv_plant.jit.over_member_chunks`; default :func:`ltv_plant.jit.member_threads`, the CPUs
+    this process may use); the bits do not depend on it."""
     n_total = len(systems)
     if n_total == 0:
         return []
@@ -249,7 +254,8 @@ def fly_batch(systems: Sequence[System], rngs: Sequence[dict], trajectory_every:
                 rng_sens.take(keep) if rng_sens is not None else None,
                 rng_wind.take(keep) if rng_wind is not None else None)
 
-    with np.errstate(all="ignore"), interrupt_at_tick_boundaries() as check_interrupt:
+    with np.errstate(all="ignore"), using_member_threads(threads), \
+            interrupt_at_tick_boundaries() as check_interrupt:
         # (members that crash may produce inf/nan; they never touch the others; Ctrl-C between ticks)
         ps = system.plant.initial_state(members=n_total)
         held = Held(wind_state=system.wind.initial_batch_state(n_total),

@@ -54,6 +54,7 @@ from typing import Any, Callable, Sequence
 import numpy as np
 
 from ltv_assembly.scenario import ScenarioError
+from ltv_plant.jit import MEMBER_THREADS_ENV, member_threads, set_member_threads
 
 SEED_STRIDE = 1_000_000
 MAX_RUNS = SEED_STRIDE
@@ -199,15 +200,18 @@ def fly_chunk(cfg: dict, campaign_seed: int, members: Sequence[int], engine: str
     from ltv_assembly.build import build
     from ltv_engines.inprocess import HISTORY_FIELDS, fly
 
+    threads = None
     if progress is None:
         progress = _worker_progress()
+        if progress is not None and MEMBER_THREADS_ENV not in os.environ:
+            threads = 1  # a Dask worker: its processes and threads share the machine's cores already
     seeds = [member_seed(campaign_seed, i) for i in members]
     out = []
     if engine == "batch":
         systems, rngs = build_members(cfg, seeds, disperse=True)
         cb = None if progress is None else (lambda t, active, total: progress(chunk_id, t))
         results = fly_batch(systems, rngs, trajectory_every=trajectory_every, progress=cb,
-                            trajectories=[i < BEAM_MEMBERS for i in members])  # the only ones kept
+                            trajectories=[i < BEAM_MEMBERS for i in members], threads=threads)  # the only ones kept
         for sys_, res, seed, i in zip(systems, results, seeds, members):
             row = _row(cfg, sys_, res.flight_result(), seed, i, "batch")
             if res.error:
@@ -490,7 +494,8 @@ def connect(scheduler: str | None, workers: int):
         except (OSError, TimeoutError, ValueError) as exc:
             raise CampaignError(f"--scheduler {scheduler}: cannot connect to a Dask scheduler there ({exc})") from None
     cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0",
-                           silence_logs=logging.ERROR)
+                           silence_logs=logging.ERROR,
+                           env={MEMBER_THREADS_ENV: str(max(1, member_threads() // max(1, workers)))})
     return Client(cluster), cluster
 
 
@@ -531,12 +536,13 @@ def _die_with_parent(parent_pid: int) -> None:
 
 
 def _forked_worker(conn, inherited, parent_pid: int, cfg: dict, seed: int, engine: str,
-                   trajectory_every: int) -> None:
+                   trajectory_every: int, member_threads_each: int = 1) -> None:
     """A forked worker: fly the chunks the campaign process sends ((chunk id, members); None: stop) and
     send back ("progress", chunk, t), ("done", chunk, part) or ("error", chunk, traceback).
 
     ``inherited``: the campaign process's ends of the workers' pipes, which fork copied into this
-    process; closed here, so that this worker sees the end of its pipe when the campaign is gone."""
+    process; closed here, so that this worker sees the end of its pipe when the campaign is gone.
+    ``member_threads_each``: the threads of its batches (the campaign's CPUs divided among the workers)."""
     import signal
     import traceback
 
@@ -545,6 +551,7 @@ def _forked_worker(conn, inherited, parent_pid: int, cfg: dict, seed: int, engin
     _die_with_parent(parent_pid)
     for c in inherited:
         c.close()
+    set_member_threads(member_threads_each)
     progress = throttled_progress(lambda chunk_id, t: conn.send(("progress", chunk_id, t)))
     try:
         while True:
@@ -590,12 +597,15 @@ def _run_forked(cfg, seed, runs, batch_size, engine, trajectory_every, stream, b
             slot[0].join(timeout=1.0)
             raise WorkerError(f"a campaign worker (pid {slot[0].pid}) died (exit code {slot[0].exitcode})") from None
 
+    started = min(workers, len(todo))
+    threads_each = max(1, member_threads() // max(1, started))
     try:
-        for _ in range(min(workers, len(todo))):
+        for _ in range(started):
             ours, theirs = ctx.Pipe()
             inherited = [slot[1] for slot in slots] + [ours]
             proc = ctx.Process(target=_forked_worker, daemon=True,
-                               args=(theirs, inherited, os.getpid(), cfg, seed, engine, trajectory_every))
+                               args=(theirs, inherited, os.getpid(), cfg, seed, engine, trajectory_every,
+                                     threads_each))
             # a Ctrl-C during the fork waits for the worker to ignore it (it is this process's to handle)
             signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
             try:
