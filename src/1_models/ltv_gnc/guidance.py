@@ -36,7 +36,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ltv_plant.dynamics import PlantModel, member_params, model_params
-from ltv_plant.jit import kernel, over_member_chunks
+from ltv_plant.jit import borrowed, kernel, over_member_chunks
 from ltv_plant.ops import clip_kernel
 from ltv_plant.quaternion import error_quaternion_of, rotation_of
 
@@ -482,7 +482,9 @@ def guidance_step_of(gp, p, g, nav, out):
 
 @kernel
 def guidance_step_members(gps, ps, gs, navs, outs):
-    """:func:`guidance_step_of` for every member (row) of the batch."""
+    """:func:`guidance_step_of` for every member (row) of the batch (the rows borrowed: no reference
+    counts, :func:`ltv_plant.jit.borrowed`)."""
+    gps, ps, gs, navs, outs = borrowed(gps), borrowed(ps), borrowed(gs), borrowed(navs), borrowed(outs)
     for j in range(gs.shape[0]):
         guidance_step_of(gps[j], ps[j], gs[j], navs[j], outs[j])
 

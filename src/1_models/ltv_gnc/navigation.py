@@ -26,7 +26,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ltv_plant.constants import G0
-from ltv_plant.jit import kernel
+from ltv_plant.jit import borrowed, kernel
 from ltv_plant.quaternion import rotation_of
 
 
@@ -153,6 +153,7 @@ def navigation_step_of(params, nv, meas, has_position):
 
 @kernel
 def navigation_step_members(params, nvs, meas, has_position):
-    """:func:`navigation_step_of` for every member (row)."""
+    """:func:`navigation_step_of` for every member (row; borrowed, :func:`ltv_plant.jit.borrowed`)."""
+    params, nvs, meas = borrowed(params), borrowed(nvs), borrowed(meas)
     for j in range(nvs.shape[0]):
         navigation_step_of(params, nvs[j], meas[j], has_position)

@@ -24,7 +24,7 @@ import numpy as np
 from .constants import G0
 from .faults import PlantFaultInputs
 from .integrator import combine, stage
-from .jit import kernel
+from .jit import borrowed, keep_alive, kernel
 from .ops import clip_kernel as clip
 from .quaternion import rotation_of
 from .vehicle import ActuatorParams, VehicleParams
@@ -419,9 +419,12 @@ def period_step_members(xs, on_pad, armed, landed, fuel_out, t_state, t, cs, ps,
     batch engine flies faulted members one by one), ``ps`` (N, N_PARAM) parameters, one C-contiguous
     row per member; a member already landed keeps its state (its time advances by a period).
     ``outputs`` (N, 7) receives :func:`output_of` at the new states."""
-    u = np.empty(N_INPUT)  # scratch shared by the members (no allocation per member)
-    scratch = np.empty(N_STATE)
-    work = np.empty((5, N_STATE))
+    u_owned, scratch_owned, work_owned = np.empty(N_INPUT), np.empty(N_STATE), np.empty((5, N_STATE))
+    # scratch shared by the members (no allocation per member); borrowed (no reference counts,
+    # ltv_plant.jit.borrowed) like the arguments, the owned arrays kept until the loop ends
+    u, scratch, work = borrowed(u_owned), borrowed(scratch_owned), borrowed(work_owned)
+    xs, on_pad, armed, landed = borrowed(xs), borrowed(on_pad), borrowed(armed), borrowed(landed)
+    fuel_out, t_state, cs, ps, outputs = borrowed(fuel_out), borrowed(t_state), borrowed(cs), borrowed(ps), borrowed(outputs)
     for j in range(xs.shape[0]):
         p = ps[j]
         c = cs[j]
@@ -434,11 +437,13 @@ def period_step_members(xs, on_pad, armed, landed, fuel_out, t_state, t, cs, ps,
         o = output_of(xs[j], landed[j] or on_pad[j], u, p)
         for i in range(7):
             outputs[j, i] = o[i]
+    keep_alive(u_owned, scratch_owned, work_owned)
 
 
 @kernel
 def output_members(xs, stopped, cs, ps, outputs):
     """:func:`output_of` for each member (row) of a batch (arguments as :func:`period_step_members`)."""
+    xs, stopped, cs, ps, outputs = borrowed(xs), borrowed(stopped), borrowed(cs), borrowed(ps), borrowed(outputs)
     for j in range(xs.shape[0]):
         c = cs[j]
         o = output_of(xs[j], stopped[j], unfaulted_inputs(ps[j], c[0], c[1], c[2], c[3], c[4], c[5], c[6]), ps[j])

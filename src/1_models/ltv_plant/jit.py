@@ -88,6 +88,7 @@ def _compile_pending() -> None:
     import numba
 
     _numba = numba
+    _compile_borrowed(numba)
     for d in _PENDING:
         d.compiled = numba.njit(**d.flags)(d.py_func)
     swap = {id(d): d.compiled for d in _PENDING}
@@ -99,6 +100,46 @@ def _compile_pending() -> None:
         for k, v in list(names.items()):
             if isinstance(v, _Deferred) and id(v) in swap:
                 names[k] = swap[id(v)]
+
+
+def borrowed(array):
+    """``array`` itself, without its reference count, inside a compiled kernel.
+
+    numba counts the references to an array's memory (an atomic add and subtract on a shared
+    counter) at each view (``xs[j]``) and at each call that passes it, and where a function
+    branches it cannot prune those pairs: sampled, these atomics were a quarter to a third of the
+    plant's batch kernel.  A borrowed array is the same data, shape and strides with no owner,
+    so its views and the calls that pass it count nothing (numba skips the count of an array
+    without an owner); anything else is returned as it is.  Only for an array that outlives every use of the borrowed one (a
+    kernel's own arguments, owned by its caller), never returned.  Interpreted: ``array``."""
+    return array
+
+
+def _compile_borrowed(numba) -> None:
+    """The compiled :func:`borrowed`: a copy of the array's descriptor with no meminfo and no parent."""
+    from numba.core import types
+    from numba.extending import intrinsic, overload
+    from numba.np.arrayobj import make_array, populate_array
+
+    @intrinsic
+    def _without_owner(typingctx, array):
+        if not isinstance(array, types.Array):
+            return None
+
+        def codegen(context, builder, signature, args):
+            src = make_array(array)(context, builder, value=args[0])
+            dst = make_array(array)(context, builder)
+            populate_array(dst, data=src.data, shape=src.shape, strides=src.strides, itemsize=src.itemsize,
+                           meminfo=None, parent=None)
+            return dst._getvalue()
+
+        return array(array), codegen
+
+    @overload(borrowed, inline="always")
+    def _borrowed(array):
+        if isinstance(array, types.Array):
+            return lambda array: _without_owner(array)
+        return lambda array: array  # not an array (a tuple, a number): itself
 
 
 def kernel(fn=None, *, inline: bool = False):
@@ -212,3 +253,9 @@ def _thread_pool(workers: int):
     if not _pool:
         _pool.append((pid, ThreadPoolExecutor(max_workers=workers, thread_name_prefix="ltv-members")))
     return _pool[0][1]
+
+
+@kernel
+def keep_alive(*arrays) -> None:
+    """Nothing: a use of ``arrays`` where it is called, so that a kernel keeps the arrays it
+    owns (and has :func:`borrowed`) alive until there (numba frees an array after its last use)."""
