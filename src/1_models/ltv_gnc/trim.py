@@ -93,31 +93,38 @@ def solve_trim_of(p, vx, vy, altitude, mass, has_guess, guess_q3, guess_throttle
     """Newton solution of (40)-(41) with a finite-difference Jacobian (compiled; see :func:`solve_trim`).
 
     Returns (q3, q4, throttle, gimbal_n, pitch, converged, iterations)."""
+    # the unknowns z = (q3, X^T, Y^T) and the Jacobian's columns a_0, a_1, a_2 are scalars (no arrays to
+    # allocate per solve)
     if has_guess:
         th = guess_throttle * p[P_T0]
-        z = np.array((guess_q3, th * math.cos(guess_gimbal_n), -th * math.sin(guess_gimbal_n)))
+        z0, z1, z2 = guess_q3, th * math.cos(guess_gimbal_n), -th * math.sin(guess_gimbal_n)
     else:
-        z = np.array((math.sqrt(0.5) + 0.0 * mass, mass * p[P_GRAVITY], 0.0 * mass))
+        z0, z1, z2 = math.sqrt(0.5) + 0.0 * mass, mass * p[P_GRAVITY], 0.0 * mass
     done = False
     iterations = max_iter
-    jac = np.empty((3, 3))
+    a00 = a10 = a20 = a01 = a11 = a21 = a02 = a12 = a22 = 0.0
     s, u = _trim_vectors(p, 0.0, 0.0, 0.0)
     k_drag = drag_factor(p, altitude, vx, vy, 0.0)  # no wind: the air velocity is (vx, vy, 0)
     for it in range(1, max_iter + 1):
-        f0, f1, f2 = _residual_of(p, s, u, k_drag, vx, vy, altitude, mass, z[0], z[1], z[2])
+        f0, f1, f2 = _residual_of(p, s, u, k_drag, vx, vy, altitude, mass, z0, z1, z2)
         if max(max(abs(f0), abs(f1)), abs(f2)) < tol:
             iterations = it
             done = True
             break
         for j in range(3):
-            dz = FD_SCALE[j] * max(1.0, abs(z[j]))
-            g0, g1, g2 = _residual_of(p, s, u, k_drag, vx, vy, altitude, mass, z[0] + dz if j == 0 else z[0],
-                                      z[1] + dz if j == 1 else z[1], z[2] + dz if j == 2 else z[2])
-            jac[0, j], jac[1, j], jac[2, j] = (g0 - f0) / dz, (g1 - f1) / dz, (g2 - f2) / dz
-        s0, s1, s2 = _solve3(jac[0, 0], jac[1, 0], jac[2, 0], jac[0, 1], jac[1, 1], jac[2, 1],
-                             jac[0, 2], jac[1, 2], jac[2, 2], f0, f1, f2)
-        z[0], z[1], z[2] = z[0] - s0, z[1] - s1, z[2] - s2
-    q3, xt, yt = z[0], z[1], z[2]
+            dz = FD_SCALE[j] * max(1.0, abs(z0 if j == 0 else (z1 if j == 1 else z2)))
+            g0, g1, g2 = _residual_of(p, s, u, k_drag, vx, vy, altitude, mass, z0 + dz if j == 0 else z0,
+                                      z1 + dz if j == 1 else z1, z2 + dz if j == 2 else z2)
+            c0, c1, c2 = (g0 - f0) / dz, (g1 - f1) / dz, (g2 - f2) / dz
+            if j == 0:
+                a00, a10, a20 = c0, c1, c2
+            elif j == 1:
+                a01, a11, a21 = c0, c1, c2
+            else:
+                a02, a12, a22 = c0, c1, c2
+        s0, s1, s2 = _solve3(a00, a10, a20, a01, a11, a21, a02, a12, a22, f0, f1, f2)
+        z0, z1, z2 = z0 - s0, z1 - s1, z2 - s2
+    q3, xt, yt = z0, z1, z2
     q4 = math.sqrt(max(0.0, 1.0 - q3 * q3))
     throttle = math.sqrt(xt * xt + yt * yt) / p[P_T0]
     gimbal_n = -math.atan2(yt, xt)
