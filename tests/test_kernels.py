@@ -209,3 +209,33 @@ def test_ctrl_c_inside_the_kernels_ends_the_flight_cleanly():
                           capture_output=True, text=True, timeout=300, cwd=ROOT)
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert proc.stdout.strip().splitlines()[-1] == "aborted 12"
+
+
+def test_a_borrowed_array_is_the_callers_memory_and_anything_else_passes_through():
+    """ltv_plant.jit.borrowed: interpreted, the array itself; compiled, the same data, shape and
+    strides (writes through its views reach the caller's array), no copy; a tuple or a number as it is."""
+    from ltv_plant import jit
+
+    a = np.zeros((4, 3))
+    assert jit.borrowed(a) is a and jit.borrowed(2.5) == 2.5
+    D.unfaulted_inputs(D.model_params(D.PlantModel()), 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)  # compile the kernels
+
+    def write_rows(rows, column, offsets):
+        borrowed_rows, offsets = jit.borrowed(rows), jit.borrowed(offsets)
+        owned = np.empty(rows.shape[1])
+        scratch = jit.borrowed(owned)
+        for j in range(borrowed_rows.shape[0]):
+            row = borrowed_rows[j]  # a view of a borrowed array
+            for i in range(row.shape[0]):
+                scratch[i] = j + offsets[i]
+            row[column] = scratch[column]
+        jit.keep_alive(owned)
+        return borrowed_rows.shape[0] * 10 + borrowed_rows.strides[0] // 8
+
+    compiled = jit._numba.njit(nogil=True)(write_rows)
+    b = np.zeros((5, 3))
+    assert compiled(b, 1, (0.5, 0.25, 0.125)) == 5 * 10 + 3
+    assert b[:, 1].tolist() == [0.25, 1.25, 2.25, 3.25, 4.25] and not b[:, 0].any() and not b[:, 2].any()
+    strided = np.zeros((6, 3))[::2]  # a view with strides of its own
+    assert compiled(strided, 2, (0.0, 0.0, 1.0)) == 3 * 10 + 6
+    assert strided[:, 2].tolist() == [1.0, 2.0, 3.0]

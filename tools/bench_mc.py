@@ -10,7 +10,8 @@ Measures
     the batch engine for each worker count of ``--workers`` (1: in this process;
     more: that many worker processes forked from it once the kernels are loaded,
     one chunk per worker), the workers' start included;
-  * the batch engine's cost per member and tick for a few batch sizes.
+  * the batch engine's cost per member and tick for a few batch sizes (the median of three
+    batches of each size), with the members on ``member_threads()`` threads.
 
     .venv/bin/python tools/bench_mc.py [--runs 500] [--workers 1,2] [--json out.json]
 
@@ -23,6 +24,7 @@ import argparse
 import json
 import math
 import os
+import statistics
 import sys
 import tempfile
 import time
@@ -37,6 +39,7 @@ from ltv_assembly.build import build  # noqa: E402
 from ltv_engines.inprocess import fly  # noqa: E402
 from ltv_assembly.scenario import load  # noqa: E402
 from ltv_plant import ops  # noqa: E402
+from ltv_plant.jit import member_threads  # noqa: E402
 
 from bench_goals import verdict  # noqa: E402  (tools/, the script's folder)
 
@@ -74,15 +77,21 @@ def campaign(runs: int, workers: int) -> float:
         return time.perf_counter() - t0
 
 
-def per_member_tick(sizes, ticks: int = 500) -> dict:
+def per_member_tick(sizes, ticks: int = 500, repeats: int = 3) -> dict:
+    """The batch engine's cost per tick and per member-tick for each size: the median (and the least)
+    of ``repeats`` batches of that size (the first batch of a size pays its arrays' first touch)."""
     cfg = load(CASE1, {"sensors": {"enabled": True}, "run": {"timeout_s": (ticks - 1) * 0.02}})
     out = {}
     for n in sizes:
-        systems, rngs = build_members(cfg, list(range(n)), disperse=True)
-        t0 = time.perf_counter()
-        fly_batch(systems, rngs)
-        w = time.perf_counter() - t0
-        out[n] = {"ms_per_tick": 1e3 * w / ticks, "us_per_member_tick": 1e6 * w / ticks / n}
+        walls = []
+        for _ in range(repeats):
+            systems, rngs = build_members(cfg, list(range(n)), disperse=True)
+            t0 = time.perf_counter()
+            fly_batch(systems, rngs)
+            walls.append(time.perf_counter() - t0)
+        w, least = statistics.median(walls), min(walls)
+        out[n] = {"ms_per_tick": 1e3 * w / ticks, "us_per_member_tick": 1e6 * w / ticks / n,
+                  "least_us_per_member_tick": 1e6 * least / ticks / n, "repeats": repeats}
     return out
 
 
@@ -106,11 +115,13 @@ def main(argv=None) -> int:
     print(f"in-process case 1 flight (88.3 s simulated): {res['single_flight_s']:.3f} s "
           f"({factor:.0f}x real time) {verdict('in-process real-time factor', factor)}; with math instead of "
           f"numpy ufuncs {res['single_flight_math_s']:.3f} s")
+    res["member_threads"] = member_threads()
+    print(f"batch engine: members on {res['member_threads']} thread(s) (LTV_MEMBER_THREADS)")
     res["per_member_tick"] = per_member_tick([int(s) for s in args.sizes.split(",")])
     for n, v in res["per_member_tick"].items():
         goal = f" {verdict('batch us per member-tick at 1000 members', v['us_per_member_tick'])}" if n == 1000 else ""
-        print(f"batch of {n:4d}: {v['ms_per_tick']:.2f} ms per tick, {v['us_per_member_tick']:.1f} us per "
-              f"member-tick{goal}")
+        print(f"batch of {n:4d}: {v['ms_per_tick']:.2f} ms per tick, {v['us_per_member_tick']:.2f} us per "
+              f"member-tick (median of {v['repeats']}; least {v['least_us_per_member_tick']:.2f}){goal}")
     res["campaign_s"] = {}
     for w in [int(x) for x in args.workers.split(",")]:
         wall = campaign(args.runs, w)
