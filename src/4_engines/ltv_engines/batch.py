@@ -205,11 +205,12 @@ def _member_state(ps: PlantState, i: int) -> PlantState:
 
 SCALAR_BELOW = 16
 """Batches of fewer members fly one by one through the scalar loop.  A tick of the vectorised loop
-costs about 0.6 ms of Python and numpy call overhead whatever the batch size plus about 5 us per
-member (the compiled plant about 3, the guidance with its trim about 1), a tick of the scalar loop
-about 0.035-0.05 ms per member (tools/bench_mc.py, tools/bench_plant.py): a crossing at roughly
-13-20 members (when the threshold was chosen, 1.4 ms + 7 us against 0.1 ms: 16-20); below it the
-scalar loop is the faster one.  Both give the same bits (tests/test_batch.py compares them member by member, with this
+costs about 0.3-0.4 ms of Python and numpy call overhead whatever the batch size plus about 2.5 us
+per member on one thread (the compiled plant about 1.3, the guidance with its trim about 0.5; the
+members go on several threads from 2 x ``MIN_MEMBERS_PER_THREAD`` members), a tick of the scalar
+loop about 0.035-0.05 ms per member (tools/bench_mc.py, tools/bench_plant.py): a crossing at roughly
+8-14 members (when the threshold was chosen, 1.4 ms + 7 us against 0.1 ms: 16-20); below it the
+scalar loop is the faster one, and little is lost either way near it.  Both give the same bits (tests/test_batch.py compares them member by member, with this
 threshold set to 0)."""
 
 

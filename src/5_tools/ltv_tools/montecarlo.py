@@ -467,8 +467,8 @@ def chunks_of(runs: int, batch_size: int) -> list[list[int]]:
 
 
 MAX_BATCH = 5000
-"""Members per chunk at most, by default.  A batch tick costs a fixed ~0.6 ms of Python and numpy calls
-plus ~5 us per member (``tools/bench_mc.py``), so the larger the chunk the cheaper the member; a chunk holds a few
+"""Members per chunk at most, by default.  A batch tick costs a fixed ~0.3-0.4 ms of Python and numpy calls
+plus ~2 us per member on two threads (``tools/bench_mc.py``), so the larger the chunk the cheaper the member; a chunk holds a few
 kB per member (its trajectories only for the first BEAM_MEMBERS members of the campaign)."""
 
 
