@@ -424,7 +424,8 @@ def period_step_members(xs, on_pad, armed, landed, fuel_out, t_state, t, cs, ps,
     # ltv_plant.jit.borrowed) like the arguments, the owned arrays kept until the loop ends
     u, scratch, work = borrowed(u_owned), borrowed(scratch_owned), borrowed(work_owned)
     xs, on_pad, armed, landed = borrowed(xs), borrowed(on_pad), borrowed(armed), borrowed(landed)
-    fuel_out, t_state, cs, ps, outputs = borrowed(fuel_out), borrowed(t_state), borrowed(cs), borrowed(ps), borrowed(outputs)
+    fuel_out, t_state = borrowed(fuel_out), borrowed(t_state)
+    cs, ps, outputs = borrowed(cs), borrowed(ps), borrowed(outputs)
     for j in range(xs.shape[0]):
         p = ps[j]
         c = cs[j]

@@ -110,8 +110,10 @@ def borrowed(array):
     branches it cannot prune those pairs: sampled, these atomics were a quarter to a third of the
     plant's batch kernel.  A borrowed array is the same data, shape and strides with no owner,
     so its views and the calls that pass it count nothing (numba skips the count of an array
-    without an owner); anything else is returned as it is.  Only for an array that outlives every use of the borrowed one (a
-    kernel's own arguments, owned by its caller), never returned.  Interpreted: ``array``."""
+    without an owner); anything else is returned as it is.  Only for an array that outlives every
+    use of the borrowed one (a kernel's own arguments, owned by its caller; an array the kernel
+    owns is kept alive with :func:`keep_alive`), and never returned or stored.  Interpreted:
+    ``array`` itself.  The bits do not change: the same operations on the same memory."""
     return array
 
 
