@@ -239,3 +239,30 @@ def test_a_borrowed_array_is_the_callers_memory_and_anything_else_passes_through
     strided = np.zeros((6, 3))[::2]  # a view with strides of its own
     assert compiled(strided, 2, (0.0, 0.0, 1.0)) == 3 * 10 + 6
     assert strided[:, 2].tolist() == [1.0, 2.0, 3.0]
+
+
+def test_a_kernel_recompiles_when_a_file_it_inlines_from_changes(tmp_path):
+    """numba keys a cached kernel on its own file only; the model's kernels are keyed on their
+    package's files too (ltv_plant.jit.package_stamp), so a changed leaf in another file is seen by
+    the cached kernel that inlines it (two fresh processes, the second after the leaf changed)."""
+    (tmp_path / "ltvcache_leaf.py").write_text(
+        "from ltv_plant.jit import kernel\n\n\n@kernel(inline=True)\ndef leaf(x):\n    return x + 1.0\n")
+    (tmp_path / "ltvcache_top.py").write_text(
+        "from ltv_plant.jit import kernel\nfrom ltvcache_leaf import leaf\n\n\n"
+        "@kernel\ndef top(x):\n    return 2.0 * leaf(x)\n")
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(tmp_path), *sys.path]), LTV_JIT="1")
+    env.pop("NUMBA_CACHE_DIR", None)
+    probe = ("import ltvcache_top as m; print(m.top(1.0), "
+             "type(m.top).__name__, bool(m.top.stats.cache_hits))")
+
+    def run():
+        out = subprocess.run([sys.executable, "-c", probe], env=env, cwd=tmp_path, capture_output=True, text=True,
+                             timeout=120)
+        assert out.returncode == 0, out.stderr
+        return out.stdout.split()
+
+    assert run() == ["4.0", "CPUDispatcher", "False"]  # compiled, written to the cache
+    assert run() == ["4.0", "CPUDispatcher", "True"]  # loaded from it
+    (tmp_path / "ltvcache_leaf.py").write_text(
+        "from ltv_plant.jit import kernel\n\n\n@kernel(inline=True)\ndef leaf(x):\n    return x + 2.0\n")
+    assert run() == ["6.0", "CPUDispatcher", "False"]  # the leaf changed: compiled again, not the stale 4.0

@@ -20,7 +20,10 @@ Why the bits do not depend on the compilation
 ``LTV_JIT=0`` in the environment, or numba not installed, runs the very same functions
 interpreted (slowly).  The compiled code is cached on disk next to the sources (numba's
 ``cache=True``; where that folder is read-only numba uses its user-wide cache), so only the
-first run on a machine pays the compilation (seconds); later runs load it.
+first run on a machine pays the compilation (seconds); later runs load it.  numba keys a cached
+kernel on its own file; the model's kernels are keyed on every file of their package and of
+``ltv_plant`` as well (:func:`package_stamp`), since a kernel inlines and calls kernels of other
+files: change any of them and the kernels compile again (once).
 
 ``error_model="numpy"``: a division by zero gives inf/nan as numpy does (the batch engine's
 members that diverge report non-finite commands) instead of raising.
@@ -29,12 +32,14 @@ from __future__ import annotations
 
 import contextlib
 import functools
+import hashlib
 import importlib.util
 import os
 import sys
 
 _FLAGS = dict(cache=True, error_model="numpy", nogil=True)
 _PENDING: list["_Deferred"] = []  # kernels defined before the first call, in definition order
+_KERNEL_FILES: set[str] = set()  # the source files that define kernels (their cache is keyed on their package)
 _numba = None  # the numba module once the kernels are compiled
 
 
@@ -89,6 +94,7 @@ def _compile_pending() -> None:
 
     _numba = numba
     _compile_borrowed(numba)
+    _install_cache_locators(numba)
     for d in _PENDING:
         d.compiled = numba.njit(**d.flags)(d.py_func)
     swap = {id(d): d.compiled for d in _PENDING}
@@ -100,6 +106,60 @@ def _compile_pending() -> None:
         for k, v in list(names.items()):
             if isinstance(v, _Deferred) and id(v) in swap:
                 names[k] = swap[id(v)]
+
+
+def package_stamp(py_file: str) -> bytes:
+    """The SHA-256 of the sources a kernel of ``py_file`` may compile in: every ``.py`` file of its
+    folder and of this one (``ltv_plant``, whose kernels the other model packages' kernels call and
+    inline), names and contents, in a fixed order.
+
+    numba keys a kernel's disk cache on its own file only, so a kernel that inlines a function of
+    another file (the atmosphere into the loads, a load evaluation into the trim) kept the old
+    compiled code after that other file changed.  The model's kernels are cached under this stamp
+    as well (:func:`_install_cache_locators`): a change to any file they may use recompiles them."""
+    folders = sorted({os.path.dirname(os.path.abspath(py_file)), os.path.dirname(os.path.abspath(__file__))})
+    listing = []
+    for folder in folders:
+        for name in sorted(os.listdir(folder)):
+            if name.endswith(".py"):
+                st = os.stat(os.path.join(folder, name))
+                listing.append((os.path.join(folder, name), st.st_mtime_ns, st.st_size))
+    return _hash_files(tuple(listing))
+
+
+@functools.lru_cache(maxsize=64)
+def _hash_files(listing: tuple) -> bytes:
+    h = hashlib.sha256()
+    for path, _mtime, _size in listing:  # the stat figures only key the memo: a changed file is read again
+        h.update(os.path.basename(path).encode() + b"\0")
+        with open(path, "rb") as f:
+            h.update(f.read())
+        h.update(b"\0")
+    return h.digest()
+
+
+def _install_cache_locators(numba) -> None:
+    """numba's cache locators for the kernels' files, with :func:`package_stamp` in the source stamp
+    (the same cache folders as numba's own: in the source tree, else the user-wide one)."""
+    from numba.core import caching
+
+    impl = caching.CacheImpl
+    if getattr(impl, "_ltv_locators", False):
+        return
+
+    class _PackageStamped:
+        @classmethod
+        def from_function(cls, py_func, py_file):
+            if os.path.abspath(py_file) not in _KERNEL_FILES:
+                return None  # not a kernel of the model: numba's own locators
+            return super().from_function(py_func, py_file)
+
+        def get_source_stamp(self):
+            return super().get_source_stamp(), package_stamp(self._py_file)
+
+    bases = (caching.UserProvidedCacheLocator, caching.InTreeCacheLocator, caching.UserWideCacheLocator)
+    impl._locator_classes[:0] = [type(f"Package{b.__name__}", (_PackageStamped, b), {}) for b in bases]
+    impl._ltv_locators = True
 
 
 def borrowed(array):
@@ -158,6 +218,7 @@ def kernel(fn=None, *, inline: bool = False):
     if fn is None:
         return functools.partial(kernel, inline=inline)
     flags = dict(_FLAGS, inline="always") if inline else _FLAGS
+    _KERNEL_FILES.add(os.path.abspath(fn.__code__.co_filename))
     if not ENABLED:
         fn.py_func = fn
         return fn
