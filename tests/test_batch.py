@@ -271,3 +271,65 @@ def test_member_threads_from_the_environment(monkeypatch):
     with pytest.raises(ValueError, match="whole number"):
         with jit.using_member_threads(0):
             pass
+
+
+def test_groups_of_members_on_threads_keep_the_bits_of_their_single_runs(monkeypatch):
+    """From 2 x MIN_MEMBERS_PER_GROUP members a batch flies as groups of consecutive members, one thread
+    each, their kernels on that thread alone; every member keeps the bits of its own scalar run, the
+    results come back in input order, and the progress counts every member."""
+    import threading
+
+    from ltv_engines import batch
+    from ltv_plant import jit
+
+    monkeypatch.setattr(batch, "SCALAR_BELOW", 0)
+    monkeypatch.setattr(batch, "MIN_MEMBERS_PER_GROUP", 3)
+    real = batch._fly_vectorised
+    seen = []
+
+    def spy(systems, *args):
+        seen.append((len(systems), threading.current_thread().name, jit.member_threads()))
+        return real(systems, *args)
+
+    monkeypatch.setattr(batch, "_fly_vectorised", spy)
+    cfg = cfg_of("case1", mission={"altitude_m": 40.0}, sensors={"enabled": True})
+    seeds = [31, 32, 33, 34, 35, 36, 37]
+    reports = []
+    systems, rngs = build_members(cfg, seeds, disperse=True)
+    results = fly_batch(systems, rngs, threads=2, progress=lambda t, active, total: reports.append((active, total)))
+    assert sorted(n for n, _, _ in seen) == [3, 4] and len({name for _, name, _ in seen}) == 2
+    assert all(threads == 1 for _, _, threads in seen)  # each group's kernels on its own thread alone
+    assert reports and all(total == 7 and 0 <= active <= 7 for active, total in reports)
+    assert reports[0][0] == 7
+    for seed, res in zip(seeds, results):
+        assert_member_matches(cfg, seed, res)
+
+
+def test_a_group_that_fails_stops_the_others_and_its_error_reaches_the_caller(monkeypatch):
+    from ltv_engines import batch
+
+    monkeypatch.setattr(batch, "SCALAR_BELOW", 0)
+    monkeypatch.setattr(batch, "MIN_MEMBERS_PER_GROUP", 2)
+    real = batch._fly_vectorised
+    stopped = []
+
+    def failing(systems, rngs, trajectory_every, progress, want, check):
+        if systems[0] is not first:
+            raise FloatingPointError("group 2 failed")
+
+        def check_and_record():
+            try:
+                check()
+            except batch._GroupStopped:
+                stopped.append(True)
+                raise
+
+        return real(systems, rngs, trajectory_every, progress, want, check_and_record)
+
+    monkeypatch.setattr(batch, "_fly_vectorised", failing)
+    cfg = cfg_of("case1", sensors={"enabled": True})
+    systems, rngs = build_members(cfg, [41, 42, 43, 44], disperse=True)
+    first = systems[0]
+    with pytest.raises(FloatingPointError, match="group 2 failed"):
+        fly_batch(systems, rngs, threads=2)
+    assert stopped == [True]  # the first group stopped at its next tick instead of flying its 88 s

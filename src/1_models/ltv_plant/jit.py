@@ -36,6 +36,7 @@ import hashlib
 import importlib.util
 import os
 import sys
+import threading
 
 _FLAGS = dict(cache=True, error_model="numpy", nogil=True)
 _PENDING: list["_Deferred"] = []  # kernels defined before the first call, in definition order
@@ -237,12 +238,17 @@ MIN_MEMBERS_PER_THREAD = 64
 chunk to another thread costs some tens of microseconds, a member about 2 us."""
 
 _member_threads: list[int] = []  # set by set_member_threads(); else the environment or the CPU count
+_member_threads_here = threading.local()  # .stack: using_member_threads() in this thread
 _pool: list = []  # [(pid, ThreadPoolExecutor)]: a pool is this process's only (a forked child makes its own)
 
 
 def member_threads() -> int:
-    """How many threads a batch kernel spreads its members over: :func:`set_member_threads`'s number,
+    """How many threads a batch kernel spreads its members over: the innermost
+    :func:`using_member_threads` of the calling thread, else :func:`set_member_threads`'s number,
     else ``LTV_MEMBER_THREADS``, else the CPUs this process may run on."""
+    here = getattr(_member_threads_here, "stack", None)
+    if here:
+        return here[-1]
     if _member_threads:
         return _member_threads[-1]
     env = os.environ.get(MEMBER_THREADS_ENV)
@@ -271,15 +277,19 @@ def set_member_threads(n: int) -> None:
 
 @contextlib.contextmanager
 def using_member_threads(n: int | None):
-    """:func:`member_threads` is ``n`` inside the block (None: unchanged)."""
+    """:func:`member_threads` is ``n`` inside the block, in the calling thread only (None: unchanged;
+    the batch engine's groups of members each fly on a thread of their own with 1)."""
     if n is None:
         yield
         return
-    _member_threads.append(_check_threads(n))
+    stack = getattr(_member_threads_here, "stack", None)
+    if stack is None:
+        stack = _member_threads_here.stack = []
+    stack.append(_check_threads(n))
     try:
         yield
     finally:
-        _member_threads.pop()
+        stack.pop()
 
 
 def over_member_chunks(call, n: int, threads: int | None = None) -> None:
@@ -296,10 +306,21 @@ def over_member_chunks(call, n: int, threads: int | None = None) -> None:
         call(0, n)
         return
     bounds = [n * i // k for i in range(k + 1)]
-    pool = _thread_pool(k - 1)
-    futures = [pool.submit(call, bounds[i], bounds[i + 1]) for i in range(1, k)]
+    run_on_threads([functools.partial(call, bounds[i], bounds[i + 1]) for i in range(k)])
+
+
+def run_on_threads(calls) -> None:
+    """Each of ``calls`` (no arguments) on a thread of its own, the first on the calling thread;
+    returns once every one is done and re-raises the first error (this process's thread pool)."""
+    calls = list(calls)
+    if len(calls) <= 1:
+        for c in calls:
+            c()
+        return
+    pool = _thread_pool(len(calls) - 1)
+    futures = [pool.submit(c) for c in calls[1:]]
     try:
-        call(bounds[0], bounds[1])
+        calls[0]()
     finally:
         for f in futures:
             f.result()

@@ -33,12 +33,14 @@ for the trajectory-beam figures.
 from __future__ import annotations
 
 import dataclasses
+import functools
+import threading
 from dataclasses import dataclass, replace
 from typing import Any, Callable, Sequence
 
 import numpy as np
 
-from ltv_plant.jit import using_member_threads
+from ltv_plant.jit import member_threads, run_on_threads, using_member_threads
 from ltv_plant.plant import PlantState, Touchdown
 
 from ltv_assembly.build import System, build
@@ -214,6 +216,15 @@ scalar loop is the faster one, and little is lost either way near it.  Both give
 threshold set to 0)."""
 
 
+MIN_MEMBERS_PER_GROUP = 250
+"""A batch of at least twice this many members on several member threads flies as groups of
+consecutive members, one thread each, their kernels on that thread alone: while one group's
+compiled plant and guidance run (without the GIL), another group's Python and numpy blocks run,
+so the blocks' per-tick cost (~0.35 ms whatever the size) no longer waits for the kernels.  1000
+members on 2 CPUs: 0.84 of the time of one group with its kernels on 2 threads (five alternated
+pairs, 0.74-0.89).  A smaller group would pay that fixed cost for too few members."""
+
+
 def fly_batch(systems: Sequence[System], rngs: Sequence[dict], trajectory_every: int = 10,
               progress: Callable | None = None, trajectories: Sequence[bool] | None = None,
               threads: int | None = None) -> list[MemberResult]:
@@ -222,10 +233,11 @@ def fly_batch(systems: Sequence[System], rngs: Sequence[dict], trajectory_every:
     Returns one :class:`MemberResult` per member, in input order.  ``progress(t, active, total)``
     is called every 250 ticks (per member when they fly one by one: fewer than ``SCALAR_BELOW``
     members, or faults).  ``trajectories[i]`` False: member i keeps no trajectory (an empty one;
-    a large campaign keeps only a few hundred); default: every member keeps its own.  ``threads``: the
-    compiled plant and guidance spread the members over that many threads
-    (:func:`ltv_plant.jit.over_member_chunks`; default :func:`ltv_plant.jit.member_threads`, the CPUs
-    this process may use); the bits do not depend on it."""
+    a large campaign keeps only a few hundred); default: every member keeps its own.  ``threads``
+    (default :func:`ltv_plant.jit.member_threads`, the CPUs this process may use): from
+    2 x :data:`MIN_MEMBERS_PER_GROUP` members, that many groups of members on threads of their own;
+    below, one group whose compiled plant and guidance spread the members over that many threads
+    (:func:`ltv_plant.jit.over_member_chunks`).  The bits do not depend on it."""
     n_total = len(systems)
     if n_total == 0:
         return []
@@ -240,6 +252,60 @@ def fly_batch(systems: Sequence[System], rngs: Sequence[dict], trajectory_every:
             if not w:
                 r.trajectory = np.zeros((0, 4))
         return results
+    groups = max(1, min(member_threads() if threads is None else threads, n_total // MIN_MEMBERS_PER_GROUP))
+    with interrupt_at_tick_boundaries() as check_interrupt:  # Ctrl-C between ticks
+        if groups == 1:
+            with using_member_threads(threads):
+                return _fly_vectorised(systems, rngs, trajectory_every, progress, want, check_interrupt)
+        return _fly_groups(systems, rngs, trajectory_every, progress, want, check_interrupt, groups)
+
+
+def _fly_groups(systems, rngs, trajectory_every, progress, want, check_interrupt, groups: int) -> list[MemberResult]:
+    """The members as ``groups`` groups of consecutive members, each flown on a thread of its own with
+    its kernels on that thread alone (:data:`MIN_MEMBERS_PER_GROUP`); the results in input order.  A
+    group that fails stops the others at their next tick and its error reaches the caller."""
+    n_total = len(systems)
+    bounds = [n_total * g // groups for g in range(groups + 1)]
+    parts: list = [None] * groups
+    failed = threading.Event()
+    lock = threading.Lock()
+    active = [bounds[g + 1] - bounds[g] for g in range(groups)]
+    times = [0.0] * groups
+
+    def check() -> None:
+        check_interrupt()
+        if failed.is_set():
+            raise _GroupStopped
+
+    def fly_group(g: int) -> None:
+        lo, hi = bounds[g], bounds[g + 1]
+
+        def report(t, n_active, _n):  # the campaign's progress: the slowest group's time, all groups' members
+            with lock:
+                times[g], active[g] = t, n_active
+                progress(min(times), sum(active), n_total)
+
+        try:
+            with using_member_threads(1):
+                parts[g] = _fly_vectorised(systems[lo:hi], rngs[lo:hi], trajectory_every,
+                                           report if progress is not None else None, want[lo:hi], check)
+        except _GroupStopped:
+            pass  # another group failed: its error is the one raised
+        except BaseException:
+            failed.set()
+            raise
+
+    run_on_threads([functools.partial(fly_group, g) for g in range(groups)])
+    return [r for part in parts for r in part]
+
+
+class _GroupStopped(Exception):
+    """Raised in a group of members when another group has failed."""
+
+
+def _fly_vectorised(systems, rngs, trajectory_every, progress, want, check_interrupt) -> list[MemberResult]:
+    """:func:`fly_batch` of at least ``SCALAR_BELOW`` members without faults, in this thread."""
+    n_total = len(systems)
     system = stack(systems)
     base = system.plant.period_s
     schedule = Schedule.of(system)
@@ -255,9 +321,7 @@ def fly_batch(systems: Sequence[System], rngs: Sequence[dict], trajectory_every:
                 rng_sens.take(keep) if rng_sens is not None else None,
                 rng_wind.take(keep) if rng_wind is not None else None)
 
-    with np.errstate(all="ignore"), using_member_threads(threads), \
-            interrupt_at_tick_boundaries() as check_interrupt:
-        # (members that crash may produce inf/nan; they never touch the others; Ctrl-C between ticks)
+    with np.errstate(all="ignore"):  # (members that crash may produce inf/nan; they never touch the others)
         ps = system.plant.initial_state(members=n_total)
         held = Held(wind_state=system.wind.initial_batch_state(n_total),
                     gnc_state=system.gnc.initial_batch_state(n_total), rcs_state=system.rcs.initial_state(n_total))
