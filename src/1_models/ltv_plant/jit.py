@@ -305,8 +305,14 @@ def over_member_chunks(call, n: int, threads: int | None = None) -> None:
     if k == 1:
         call(0, n)
         return
-    bounds = [n * i // k for i in range(k + 1)]
+    bounds = chunk_bounds(n, k)
     run_on_threads([functools.partial(call, bounds[i], bounds[i + 1]) for i in range(k)])
+
+
+def chunk_bounds(n: int, k: int) -> list[int]:
+    """The bounds of ``k`` consecutive chunks of ``n`` members, as even as can be: chunk i is
+    [bounds[i], bounds[i + 1])."""
+    return [n * i // k for i in range(k + 1)]
 
 
 def run_on_threads(calls) -> None:

@@ -40,7 +40,7 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
-from ltv_plant.jit import member_threads, run_on_threads, using_member_threads
+from ltv_plant.jit import chunk_bounds, member_threads, run_on_threads, using_member_threads
 from ltv_plant.plant import PlantState, Touchdown
 
 from ltv_assembly.build import System, build
@@ -221,8 +221,9 @@ MIN_MEMBERS_PER_GROUP = 250
 consecutive members, one thread each, their kernels on that thread alone: while one group's
 compiled plant and guidance run (without the GIL), another group's Python and numpy blocks run,
 so the blocks' per-tick cost (~0.35 ms whatever the size) no longer waits for the kernels.  1000
-members on 2 CPUs: 0.84 of the time of one group with its kernels on 2 threads (five alternated
-pairs, 0.74-0.89).  A smaller group would pay that fixed cost for too few members."""
+members on 2 CPUs: 0.77 and 0.84 of the time of one group with its kernels on 2 threads (median
+ratios of two sets of alternated runs, 0.73-0.89).  A smaller group would pay that fixed cost for
+too few members."""
 
 
 def fly_batch(systems: Sequence[System], rngs: Sequence[dict], trajectory_every: int = 10,
@@ -265,7 +266,7 @@ def _fly_groups(systems, rngs, trajectory_every, progress, want, check_interrupt
     its kernels on that thread alone (:data:`MIN_MEMBERS_PER_GROUP`); the results in input order.  A
     group that fails stops the others at their next tick and its error reaches the caller."""
     n_total = len(systems)
-    bounds = [n_total * g // groups for g in range(groups + 1)]
+    bounds = chunk_bounds(n_total, groups)
     parts: list = [None] * groups
     failed = threading.Event()
     lock = threading.Lock()
