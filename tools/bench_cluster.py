@@ -29,6 +29,9 @@ sys.path.insert(0, str(ROOT))
 
 from ltv_tools.dask_deployment import local_deployment  # noqa: E402
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from bench_goals import host_line, host_reference_ms  # noqa: E402  (tools/, the script's folder)
+
 TARGET = 100_000
 
 
@@ -39,6 +42,7 @@ def main(argv=None) -> int:
     ap.add_argument("--batch-size", type=int, default=None, help="members per chunk (default: ltv mc's)")
     ap.add_argument("--json", help="write the figures here")
     a = ap.parse_args(argv)
+    host_start = host_reference_ms()
     with tempfile.TemporaryDirectory(prefix="ltv-bench-cluster-") as tmp:
         t0 = time.perf_counter()
         with local_deployment(Path(tmp) / "cluster", workers=a.workers) as address:
@@ -58,7 +62,9 @@ def main(argv=None) -> int:
     rate = a.runs / wall
     res = {"runs": a.runs, "workers": a.workers, "batch_size": a.batch_size, "cluster_start_s": start_s,
            "wall_s": wall, "members_per_s": rate, "peak_rss_mb_ltv_mc": rss_mb, "landed": summary["landed"],
-           "implied_100000_s": TARGET / rate}
+           "implied_100000_s": TARGET / rate, "host_reference_ms_start": host_start,
+           "host_reference_ms_end": host_reference_ms()}
+    print(host_line("start", host_start))
     print(f"case 1, {a.runs} members, batch engine, dask scheduler + {a.workers} worker processes on 127.0.0.1")
     print(f"  cluster start {start_s:.1f} s (not counted); campaign {wall:.1f} s wall, {rate:.2f} members/s, "
           f"{summary['landed']}/{a.runs} landed")
@@ -66,6 +72,7 @@ def main(argv=None) -> int:
     if a.runs != TARGET:
         print(f"  implied {TARGET} members at this rate: {TARGET / rate:.0f} s ({TARGET / rate / 3600:.1f} h) "
               "(extrapolated, not measured)")
+    print(host_line("end", res["host_reference_ms_end"]))
     if a.json:
         Path(a.json).write_text(json.dumps(res, indent=2) + "\n")
     return 0

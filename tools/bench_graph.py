@@ -30,7 +30,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from bench_goals import verdict  # tools/, the script's folder
+from bench_goals import host_line, verdict  # tools/, the script's folder
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -135,8 +135,10 @@ def main() -> int:
     ap.add_argument("--no-c-gnc", action="store_true", help="only the built-in Python GNC")
     ap.add_argument("--realtime", action="store_true", help="the real-time mode's jitter instead (60 m hop)")
     args = ap.parse_args()
+    print(host_line("start"))
     if args.realtime:
         realtime(args.scenario, args.runs)
+        print(host_line("end"))
         return 0
     with tempfile.TemporaryDirectory() as build:
         exe = None if args.no_c_gnc else build_c_gnc(Path(build))
@@ -151,6 +153,7 @@ def main() -> int:
             mean = sum(rtfs) / len(rtfs)
             goal = f"  {verdict('ROS lockstep real-time factor', mean)}" if label.startswith("built-in") else ""
             print(f"  {label:<26s} {mean:6.1f}x   runs: " + ", ".join(f"{r:.1f}x" for r in rtfs) + goal)
+    print(host_line("end"))
     return 0
 
 

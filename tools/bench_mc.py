@@ -41,7 +41,7 @@ from ltv_assembly.scenario import load  # noqa: E402
 from ltv_plant import ops  # noqa: E402
 from ltv_plant.jit import member_threads  # noqa: E402
 
-from bench_goals import verdict  # noqa: E402  (tools/, the script's folder)
+from bench_goals import host_line, host_reference_ms, verdict  # noqa: E402  (tools/, the script's folder)
 
 CASE1 = ROOT / "scenarios" / "case1.yaml"
 
@@ -109,6 +109,8 @@ def main(argv=None) -> int:
     if res["load_average"][0] > 0.5 * (os.cpu_count() or 1):
         print(f"warning: load average {res['load_average'][0]:.1f} on {os.cpu_count()} cores: figures are not "
               "reference values", file=sys.stderr)
+    res["host_reference_ms_start"] = host_reference_ms()
+    print(host_line("start", res["host_reference_ms_start"]))
     res["single_flight_s"] = single_flight(args.flights)
     res["single_flight_math_s"] = single_flight_math(args.flights)
     factor = 88.3 / res["single_flight_s"]
@@ -135,6 +137,8 @@ def main(argv=None) -> int:
         goal = f" {verdict('10000-member campaign wall s', wall)}" if args.big == 10000 else ""
         print(f"{args.big} runs of case 1, batch engine, 2 workers: {wall:.1f} s wall{goal}")
     res["load_average_after"] = os.getloadavg()
+    res["host_reference_ms_end"] = host_reference_ms()
+    print(host_line("end", res["host_reference_ms_end"]))
     if args.json:
         Path(args.json).write_text(json.dumps(res, indent=2) + "\n")
     return 0

@@ -24,7 +24,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from bench_goals import verdict  # noqa: E402  (tools/, the script's folder)
+from bench_goals import host_line, verdict  # noqa: E402  (tools/, the script's folder)
 import numpy as np  # noqa: E402
 
 from ltv_plant.dynamics import Controls, PlantModel, derivatives, input_vector, model_params, rk4  # noqa: E402
@@ -48,6 +48,7 @@ def main(argv=None) -> int:
     ap.add_argument("--repeats", type=int, default=5, help="timing repeats (best is kept)")
     ap.add_argument("--flights", type=int, default=3, help="case 1 flights (best is kept)")
     args = ap.parse_args(argv)
+    start = host_line("start")
 
     model = PlantModel()
     u = Controls(0.85, 0.01, -0.005, 1.0, 0.0, 0.0, 1.0)
@@ -81,6 +82,7 @@ def main(argv=None) -> int:
 
     period = plant.period_s
     print(f"LTV plant benchmark (scalar path, Python {sys.version.split()[0]}; best of {args.repeats} repeats)")
+    print(start)
     print()
     print(f"  {'what':<44s} {'us/call':>10s} {'real-time factor':>18s}")
     print(f"  {'-' * 44} {'-' * 10} {'-' * 18}")
@@ -98,6 +100,7 @@ def main(argv=None) -> int:
           f"plant share ~{100 * t_step * ticks / wall:.0f} %")
     if td is not None:
         print(f"  touchdown at T = {td.time_s:.2f} s, V = {abs(td.state[4]):.3f} m/s")
+    print(host_line("end"))
     return 0
 
 
