@@ -30,7 +30,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from bench_goals import host_line, verdict  # tools/, the script's folder
+from bench_goals import host_line, host_reference_ms, verdict  # tools/, the script's folder
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -45,6 +45,7 @@ def build_c_gnc(build_dir: Path) -> Path:
 
 def fly(scenario: str, label: str, run: int, gnc_cmd: str | None = None) -> float:
     """One lockstep flight; prints its breakdown and returns its real-time factor."""
+    host_before = host_reference_ms()
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "run"
         cmd = [sys.executable, "-m", "ltv.cli", "run", scenario, "--out", str(out), "--quiet"]
@@ -60,7 +61,8 @@ def fly(scenario: str, label: str, run: int, gnc_cmd: str | None = None) -> floa
     per_tick = lambda x: 1e3 * x / ticks  # noqa: E731
     print(f"{label} run {run}: {s['status']}, {s['sim_time_s']:.2f} s of flight in {wall:.2f} s wall = "
           f"{rtf:.1f}x real time ({ticks} ticks, {per_tick(wall):.3f} ms/tick); "
-          f"whole command incl. start-up and shutdown {s['graph_wall_time_s']:.1f} s")
+          f"whole command incl. start-up and shutdown {s['graph_wall_time_s']:.1f} s; host reference "
+          f"{host_before:.1f} ms before, {host_reference_ms():.1f} ms after")
     rows = [("plant physics (RK4, 2 substeps)", plant["physics_s"]),
             ("plant publish (truth, pose, clock)", plant["publish_s"]),
             ("plant graph monitor (intrusion check)", plant.get("monitor_s", 0.0))]

@@ -84,6 +84,7 @@ def per_member_tick(sizes, ticks: int = 500, repeats: int = 3) -> dict:
     out = {}
     for n in sizes:
         walls = []
+        host_before = host_reference_ms()
         for _ in range(repeats):
             systems, rngs = build_members(cfg, list(range(n)), disperse=True)
             t0 = time.perf_counter()
@@ -91,7 +92,8 @@ def per_member_tick(sizes, ticks: int = 500, repeats: int = 3) -> dict:
             walls.append(time.perf_counter() - t0)
         w, least = statistics.median(walls), min(walls)
         out[n] = {"ms_per_tick": 1e3 * w / ticks, "us_per_member_tick": 1e6 * w / ticks / n,
-                  "least_us_per_member_tick": 1e6 * least / ticks / n, "repeats": repeats}
+                  "least_us_per_member_tick": 1e6 * least / ticks / n, "repeats": repeats,
+                  "host_reference_ms": (host_before, host_reference_ms())}
     return out
 
 
@@ -123,7 +125,8 @@ def main(argv=None) -> int:
     for n, v in res["per_member_tick"].items():
         goal = f" {verdict('batch us per member-tick at 1000 members', v['us_per_member_tick'])}" if n == 1000 else ""
         print(f"batch of {n:4d}: {v['ms_per_tick']:.2f} ms per tick, {v['us_per_member_tick']:.2f} us per "
-              f"member-tick (median of {v['repeats']}; least {v['least_us_per_member_tick']:.2f}){goal}")
+              f"member-tick (median of {v['repeats']}; least {v['least_us_per_member_tick']:.2f}){goal}; host "
+              f"reference {v['host_reference_ms'][0]:.1f} / {v['host_reference_ms'][1]:.1f} ms before / after")
     res["campaign_s"] = {}
     for w in [int(x) for x in args.workers.split(",")]:
         wall = campaign(args.runs, w)
