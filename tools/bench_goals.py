@@ -29,9 +29,11 @@ def host_reference_ms(repeats: int = 5) -> float:
     touches: how fast the host runs this process right now.
 
     On a virtual machine the same code's figures move together with it (the host may give the vCPUs
-    half their speed for minutes, with no steal time shown in the guest), so every benchmark prints it
-    beside its goals, at its start and at its end: a goal missed while the reference is slow is told
-    apart from a slower code.  It is context only; no figure is scaled by it."""
+    half their speed for minutes, with no steal time shown in the guest), so the benchmarks with goals
+    (and ``bench_cluster``) print it at their start and end, ``bench_mc`` and ``bench_graph`` also
+    around each batch size and each flight: a goal missed while the reference is slow is told apart
+    from a slower code.  It is context only; no figure is scaled by it.  Other work in the guest slows
+    it too."""
     import math
     import time
 
