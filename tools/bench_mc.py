@@ -120,7 +120,7 @@ def main(argv=None) -> int:
           f"({factor:.0f}x real time) {verdict('in-process real-time factor', factor)}; with math instead of "
           f"numpy ufuncs {res['single_flight_math_s']:.3f} s")
     res["member_threads"] = member_threads()
-    print(f"batch engine: members on {res['member_threads']} thread(s) (LTV_MEMBER_THREADS)")
+    print(f"batch engine: members on {res['member_threads']} thread(s) (set with LTV_MEMBER_THREADS)")
     res["per_member_tick"] = per_member_tick([int(s) for s in args.sizes.split(",")])
     for n, v in res["per_member_tick"].items():
         goal = f" {verdict('batch us per member-tick at 1000 members', v['us_per_member_tick'])}" if n == 1000 else ""

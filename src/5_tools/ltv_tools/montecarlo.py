@@ -480,6 +480,12 @@ def default_batch_size(runs: int, workers: int) -> int:
     return max(1, math.ceil(per_worker / max(1, rounds)))
 
 
+def member_threads_per_worker(workers: int) -> int:
+    """The member threads of each of ``workers`` worker processes on this machine: this process's
+    :func:`ltv_plant.jit.member_threads` divided among them, at least 1."""
+    return max(1, member_threads() // max(1, workers))
+
+
 def connect(scheduler: str | None, workers: int):
     """A Dask client: to ``scheduler`` when given, else to a new LocalCluster of ``workers`` processes."""
     try:
@@ -495,7 +501,7 @@ def connect(scheduler: str | None, workers: int):
             raise CampaignError(f"--scheduler {scheduler}: cannot connect to a Dask scheduler there ({exc})") from None
     cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0",
                            silence_logs=logging.ERROR,
-                           env={MEMBER_THREADS_ENV: str(max(1, member_threads() // max(1, workers)))})
+                           env={MEMBER_THREADS_ENV: str(member_threads_per_worker(workers))})
     return Client(cluster), cluster
 
 
@@ -598,7 +604,7 @@ def _run_forked(cfg, seed, runs, batch_size, engine, trajectory_every, stream, b
             raise WorkerError(f"a campaign worker (pid {slot[0].pid}) died (exit code {slot[0].exitcode})") from None
 
     started = min(workers, len(todo))
-    threads_each = max(1, member_threads() // max(1, started))
+    threads_each = member_threads_per_worker(started)
     try:
         for _ in range(started):
             ours, theirs = ctx.Pipe()
