@@ -2,8 +2,8 @@
 
 The flight is checked against a reference tool of NASA/TM-2015-218675 (tests/data/nesc: check case 1,
 the dropped sphere, at t = 30 s), the run folder against what it must hold (history.csv with every
-column's unit in history.csv.md, summary.json), and the options a body cannot take against exit 2 with
-no run folder.
+column's unit in history.csv.md, summary.json), and the options a body cannot take and a body that
+cannot be (an inertia no mass has, a latitude off the Earth) against exit 2 with no run folder.
 """
 from __future__ import annotations
 
@@ -79,6 +79,25 @@ def test_what_a_body_cannot_take_exits_2_without_a_run_folder(tmp_path, capsys, 
     assert main(["run", str(CASE1), "--out", str(out), *argv]) == 2
     err = capsys.readouterr().err
     assert said in err and "body.enabled" in err and "Traceback" not in err
+    assert not out.exists()
+
+
+TENSOR = "body.inertia_kgm2, body.inertia_products_kgm2: the inertia tensor is"
+
+
+@pytest.mark.parametrize("setting, said", [
+    # Ixy = 10 kg m^2 beside moments of 4.88 kg m^2: a principal moment of 4.88 - 10 < 0
+    ("body.inertia_products_kgm2=[10, 0, 0]", f"{TENSOR} not positive definite (principal moments -5.11906,"),
+    # principal moments 1, 1, 5: no mass distribution has I1 + I2 < I3
+    ("body.inertia_kgm2=[1, 1, 5]", f"{TENSOR} impossible"),
+    ("body.latitude_deg=95", "body.latitude_deg: 95 is out of range; allowed a number from -90 to 90 deg"),
+    ("body.mass_kg=0", "body.mass_kg: 0 is out of range"),
+])
+def test_a_bad_body_exits_2_naming_the_field_without_a_run_folder(tmp_path, capsys, setting, said):
+    out = tmp_path / "run"
+    assert main(["run", str(CASE1), "--out", str(out), "--set", setting]) == 2
+    err = capsys.readouterr().err
+    assert said in err and "allowed" in err and "Traceback" not in err
     assert not out.exists()
 
 

@@ -206,6 +206,7 @@ def solve_trim_of(p, vx, vy, altitude, mass, has_guess, guess_q3, guess_throttle
 @kernel
 def _solve_trim_members(ps, vx, vy, altitude, mass, has_guess, guess_q3, guess_throttle, guess_gimbal_n, tol,
                         max_iter, out):
+    """The solves of the members, row i of ``out`` the i-th field of :class:`Trim` (converged 1.0/0.0)."""
     for j in range(vx.shape[0]):
         r = solve_trim_of(ps[j], vx[j], vy[j], altitude[j], mass[j], has_guess, guess_q3[j],
                           guess_throttle[j], guess_gimbal_n[j], tol, max_iter)
@@ -261,9 +262,10 @@ def solve_trim(model: PlantModel, vx, vy, altitude, mass, guess: Trim | None = N
         g = [np.zeros(n)] * 3
     else:
         g = [np.ascontiguousarray(np.broadcast_to(np.asarray(v, dtype=float), (n,))) for v in values[4:]]
-    out = np.empty((7, n))
+    out = np.empty((len(Trim._fields), n))
     _solve_trim_members(ps, *arr, guess is not None, *g, float(tol), int(max_iter), out)
-    return Trim(out[0], out[1], out[2], out[3], out[4], out[5] != 0.0, out[6].astype(np.int64))
+    trim = Trim._make(out)  # the kernel's rows: one per field of Trim, in its order
+    return trim._replace(converged=trim.converged != 0.0, iterations=trim.iterations.astype(np.int64))
 
 
 def horizontal_pitch_closed_form(model: PlantModel, speed: float, altitude: float, mass: float) -> float:

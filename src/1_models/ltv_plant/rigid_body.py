@@ -41,6 +41,7 @@ from typing import NamedTuple
 import numpy as np
 
 from . import us1976
+from .block import Block
 from .earth import Earth, Ellipsoid, LaunchSite
 from .integrator import combine, stage
 from .quaternion import rotation_local_to_body
@@ -49,6 +50,19 @@ FRAMES_VELOCITY = ("earth", "inertial")
 """An initial velocity is relative to the Earth (the usual north/east/down ground speed) or inertial."""
 FRAMES_RATES = ("inertial", "earth", "ned")
 """Initial body rates relative to the inertial frame, to the Earth, or to the local north-east-down frame."""
+
+BODY_STATE_FIELDS = ("eci_x", "eci_y", "eci_z", "eci_vx", "eci_vy", "eci_vz", "q1", "q2", "q3", "q4", "p", "q", "r")
+"""The body's state vector: ECI position [m], ECI velocity [m/s], the quaternion ECI -> body (q4 scalar), the
+body rates relative to the inertial frame, body axes [rad/s]."""
+N_BODY_STATE = len(BODY_STATE_FIELDS)
+ECI_POSITION = slice(BODY_STATE_FIELDS.index("eci_x"), BODY_STATE_FIELDS.index("eci_z") + 1)
+"""The ECI position in a body state: ``s[ECI_POSITION]``."""
+ECI_VELOCITY = slice(BODY_STATE_FIELDS.index("eci_vx"), BODY_STATE_FIELDS.index("eci_vz") + 1)
+"""The ECI velocity in a body state."""
+ATTITUDE = slice(BODY_STATE_FIELDS.index("q1"), BODY_STATE_FIELDS.index("q4") + 1)
+"""The quaternion ECI -> body (q1, q2, q3, q4) in a body state."""
+INERTIAL_RATES = slice(BODY_STATE_FIELDS.index("p"), BODY_STATE_FIELDS.index("r") + 1)
+"""The body rates relative to the inertial frame (p, q, r) in a body state."""
 
 
 def inertia_tensor(moments, products) -> np.ndarray:
@@ -346,9 +360,10 @@ def rk4(f, t: float, s: np.ndarray, h: float) -> np.ndarray:
     return combine(np.empty_like(s), s, k1, k2, k3, k4, h)
 
 
-class RigidBody:
+class RigidBody(Block):
     """The rigid body as a block (:mod:`ltv_plant.block`): state = ECI position (3), ECI velocity (3),
-    quaternion ECI -> body (4), body rates relative to the inertial frame (3); no inputs.
+    quaternion ECI -> body (4), body rates relative to the inertial frame (3) (``BODY_STATE_FIELDS``); no
+    inputs.
     """
 
     name = "rigid_body"
@@ -418,14 +433,14 @@ class RigidBody:
     def _environment(self, t: float, s: np.ndarray) -> _Environment:
         """Everything the loads and the outputs need at (t, s)."""
         earth = self.earth
-        r_i, v_i = s[0:3], s[3:6]
+        r_i, v_i = s[ECI_POSITION], s[ECI_VELOCITY]
         c_ei = earth.eci_to_ecef(t)
         r_e = c_ei @ r_i
         lat, lon, alt = earth.geodetic(r_e)
         v_e = c_ei @ (v_i - cross(earth.omega, r_i))
         c_en = earth.ned_axes(lat, lon)
         wind_ned = self.wind.at(alt)
-        c_be = dcm(s[6:10]) @ c_ei.T
+        c_be = dcm(s[ATTITUDE]) @ c_ei.T
         v_air_b = c_be @ (v_e - c_en @ wind_ned)
         return _Environment(r_e, c_ei, lat, lon, alt, v_e, c_en, wind_ned, c_be, v_air_b, self.atmosphere(alt))
 
@@ -473,16 +488,16 @@ class RigidBody:
         numpy.ndarray, shape (13,)
         """
         env = self._environment(t, s)
-        w = s[10:13]
+        w = s[INERTIAL_RATES]
         force, moment = self.loads(env.v_air_b, w - env.c_be @ self.earth.omega, env.air.density_kgpm3)
         accel = env.c_ei.T @ self.earth.gravitation(env.r_e) + (env.c_be @ env.c_ei).T @ force / self.mass_kg
         jw = self.inertia @ w
         w_dot = self.inertia_inv @ (moment - cross(w, jw))
-        q1, q2, q3, q4 = s[6], s[7], s[8], s[9]
+        q1, q2, q3, q4 = s[ATTITUDE]
         p, q, r = w
         q_dot = 0.5 * np.array((q4 * p - q3 * q + q2 * r, q3 * p + q4 * q - q1 * r,
                                 -q2 * p + q1 * q + q4 * r, -q1 * p - q2 * q - q3 * r))
-        return np.concatenate((s[3:6], accel, q_dot, w_dot))
+        return np.concatenate((s[ECI_VELOCITY], accel, q_dot, w_dot))
 
     def step(self, t: float, state: np.ndarray, inputs=None, rng=None) -> tuple[np.ndarray, BodyOutput]:
         """Advance one period from t; return the new state and its outputs (at t + period_s).
@@ -505,7 +520,7 @@ class RigidBody:
         output : BodyOutput
         """
         s = rk4(self.derivative, t, np.asarray(state, dtype=float), self.period_s)
-        s[6:10] /= math.sqrt(float(s[6:10] @ s[6:10]))
+        s[ATTITUDE] /= math.sqrt(float(s[ATTITUDE] @ s[ATTITUDE]))
         return s, self.output(t + self.period_s, s)
 
     def output(self, t: float, s: np.ndarray) -> BodyOutput:
@@ -529,8 +544,9 @@ class RigidBody:
         g = self.earth.gravitation(env.r_e)
         rho = env.air.density_kgpm3
         return BodyOutput(t, math.degrees(env.lat), math.degrees(env.lon), env.alt, *v_ned, yaw, pitch, roll,
-                          *s[10:13], math.sqrt(float(g @ g)), rho, tas, tas / env.air.speed_of_sound_mps,
-                          0.5 * rho * tas * tas, *env.wind_ned, *self.site.to_local(env.r_e), *s[0:6], *s[6:10])
+                          *s[INERTIAL_RATES], math.sqrt(float(g @ g)), rho, tas, tas / env.air.speed_of_sound_mps,
+                          0.5 * rho * tas * tas, *env.wind_ned, *self.site.to_local(env.r_e), *s[ECI_POSITION],
+                          *s[ECI_VELOCITY], *s[ATTITUDE])
 
 
 class _Environment(NamedTuple):
