@@ -10,7 +10,7 @@ import numpy as np
 from ltv_gnc.flight_navigation import FlightNavigator, aligned_start
 from ltv_gnc.gains import Gains
 from ltv_gnc.gnc import TRUTH_FED, Gnc
-from ltv_gnc.guidance import Guidance, Mission
+from ltv_gnc.guidance import Guidance, GuidanceKind, Mission
 from ltv_gnc.navigation import Navigator
 from ltv_gnc.optimal_guidance import OptimalGuidance
 from ltv_gnc.reference_phase import ReferencePhase
@@ -26,6 +26,7 @@ from ltv_plant.vehicle import ActuatorParams, VehicleParams
 from ltv_rcs.pwpf import PwpfModulator, PwpfParams
 
 from .flight_sensors import flight_sensor_spec
+from .names import SensorModel
 
 STREAMS = ("dispersion", "sensors", "wind", "faults", "fault_draw", "imu", "gnss", "altimeter", "alignment")
 """Independent random streams of a run, spawned in this order from the run's seed (``SeedSequence.spawn``
@@ -179,9 +180,9 @@ def guidance_block(nominal, ms: Mission, gains: Gains, period_s: float):
     """The guidance of ``ms.guidance``: :class:`Guidance` (capability, paper, shaped), or for ``optimal``
     the :class:`OptimalGuidance` around the capability guidance.
     """
-    if ms.guidance != "optimal":
+    if ms.guidance != GuidanceKind.OPTIMAL:
         return Guidance(nominal, ms, gains, period_s)
-    return OptimalGuidance.of(Guidance(nominal, replace(ms, guidance="capability"), gains, period_s),
+    return OptimalGuidance.of(Guidance(nominal, replace(ms, guidance=GuidanceKind.CAPABILITY.value), gains, period_s),
                               ms.optimal_resolve_hz)
 
 
@@ -220,7 +221,7 @@ def build(cfg: dict, seed: int | None = None, disperse: bool = False) -> tuple[S
                           1.0 / r["sensors_hz"], faults=faults)
     gnc_period = 1.0 / r["gnc_hz"]
     pos_sigma = s["position_noise_m"] / math.sqrt(3.0) if s["enabled"] else 0.0
-    flight = FlightSensorBlock(flight_sensor_spec(cfg)) if s["model"] == "flight" else None
+    flight = FlightSensorBlock(flight_sensor_spec(cfg)) if s["model"] == SensorModel.FLIGHT else None
     if flight is None:
         nav = Navigator(gnc_period, cfg["navigation"]["accel_sigma_mps2"], pos_sigma, tuple(ic["velocity_mps"]),
                         nominal.gravity_mps2)

@@ -1,4 +1,4 @@
-"""The closed sets that several layers name: engines, run modes, exit codes.
+"""The closed sets that several layers name: engines, run modes, GNC sources, sensor models, exit codes.
 
 Each is an enum whose members are also plain values (:class:`enum.StrEnum`,
 :class:`enum.IntEnum`), so a scenario, a command line or a ``summary.json`` that
@@ -35,6 +35,25 @@ class RunMode(StrEnum):
 
     LOCKSTEP = "lockstep"
     REALTIME = "realtime"
+
+
+class GncSource(StrEnum):
+    """Where the ROS graph's GNC comes from (``ltv run --gnc``)."""
+
+    BUILTIN = "builtin"
+    """The built-in GNC node, started with the graph."""
+    EXTERNAL = "external"
+    """A GNC started elsewhere (``--gnc-cmd`` or by someone else): the plant waits for it."""
+
+
+class SensorModel(StrEnum):
+    """What the sensors measure (a scenario's ``sensors.model``; docs/sensors.md)."""
+
+    PAPER = "paper"
+    """The truth plus the uniform noise of section 6.3 on the IMU and pose topics."""
+    FLIGHT = "flight"
+    """Also the IMU, GNSS and altimeter of the ``imu``, ``gnss`` and ``altimeter`` sections, on their own
+    topics; the built-in GNC navigates on them."""
 
 
 class ExitCode(IntEnum):

@@ -21,6 +21,7 @@ from ltv_plant import wgs84 as _wgs84
 
 from . import flight_sensors as _flight_sensors
 from .fields import P2, V3, B, F, Field, Int, S
+from .names import SensorModel
 
 
 class ScenarioError(ValueError):
@@ -415,7 +416,7 @@ def _flight_sensor_checks(cfg: dict, source: str) -> None:
     """``sensors.model: flight``: the sensors' specifications, the IMU's rate against the plant's (the plant
     rate raised to a faster IMU's) and the GNC's (a whole number of samples per GNC tick).
     """
-    if cfg["sensors"]["model"] != "flight":
+    if cfg["sensors"]["model"] != SensorModel.FLIGHT:
         return
     try:
         imu = _flight_sensors.imu_spec(cfg)

@@ -47,7 +47,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ltv_assembly.names import FLIGHT_ENGINES, Engine, ExitCode, RunMode
+from ltv_assembly.names import FLIGHT_ENGINES, Engine, ExitCode, GncSource, RunMode
 from ltv_assembly.scenario import ScenarioError, load, merge, validate
 
 __all__ = ["CampaignResult", "FlightResult", "ScenarioError", "campaign", "fly", "load_result",
@@ -60,7 +60,7 @@ FLIGHT_OPTIONS = {
     "progress": False,  # True: progress line on stderr; or an engine progress callback
     "domain": None,  # preferred ROS_DOMAIN_ID (ros engine; a free one is leased otherwise)
     "allow_foreign": False,  # True: foreign publishers do not stop the run (test harnesses; docs/trust.md)
-    "recording": True,  # inprocess engine: also write run.mcap (rebuilt from the history; about 2 s per case 1)
+    "recording": True,  # inprocess engine: also write run.mcap (rebuilt from the history: about the flight time again)
 }
 """The keyword ``**options`` that :func:`fly` accepts, with their defaults."""
 
@@ -454,11 +454,12 @@ def _inprocess_progress_printer(stream=None):
     terminal, one line every 10 s of flight and at every phase change otherwise).
     """
     from ltv_engines.ros_engine import progress_printer
+    from ltv_plant.dynamics import X, Y
 
     show = progress_printer(stream or sys.stderr)
 
     def callback(t, x, phase, wall):
-        show({"t": t, "phase": phase, "y": x[1], "x": x[0], "rtf": t / wall if wall > 0 else float("inf")}, None)
+        show({"t": t, "phase": phase, "y": x[Y], "x": x[X], "rtf": t / wall if wall > 0 else float("inf")}, None)
 
     return callback
 
@@ -536,8 +537,8 @@ def fly(scenario: str | Path | Mapping[str, Any], gnc_cmd: str | None = None, se
     if mode not in tuple(RunMode):
         raise ScenarioError(f"mode: {mode!r} is not one of {', '.join(RunMode)}")
     mode = RunMode(mode)
-    if opts["gnc"] not in ("builtin", "external"):
-        raise ScenarioError(f"gnc: {opts['gnc']!r} is not one of builtin, external")
+    if opts["gnc"] not in tuple(GncSource):
+        raise ScenarioError(f"gnc: {opts['gnc']!r} is not one of {', '.join(GncSource)}")
     for name, lo, hi in (("gnc_timeout_s", 0.05, 3600.0), ("gnc_wait_s", 1.0, 86400.0)):
         _check_number(name, opts[name], lo, hi)
     cfg = resolve_scenario(scenario, overrides)
@@ -546,7 +547,7 @@ def fly(scenario: str | Path | Mapping[str, Any], gnc_cmd: str | None = None, se
     if cfg["body"]["enabled"]:
         return _fly_body(cfg, engine, out, gnc=opts["gnc"], gnc_cmd=gnc_cmd, mode=mode, disperse=disperse)
     engine = Engine(engine or Engine.ROS)
-    if engine != Engine.ROS and (opts["gnc"] != "builtin" or gnc_cmd or mode != RunMode.LOCKSTEP):
+    if engine != Engine.ROS and (opts["gnc"] != GncSource.BUILTIN or gnc_cmd or mode != RunMode.LOCKSTEP):
         raise ScenarioError("--gnc, --gnc-cmd and --mode need --engine ros")
     if gnc_cmd is not None:
         from ltv.gnc_command import gnc_command_problem
@@ -584,7 +585,7 @@ def fly(scenario: str | Path | Mapping[str, Any], gnc_cmd: str | None = None, se
                           domain=opts["domain"], allow_foreign=bool(opts["allow_foreign"]))
         if progress is True:
             _end_progress_line()
-        summary = summarise_graph(cfg, seed, graph, mode, "external" if gnc_cmd else opts["gnc"], disperse)
+        summary = summarise_graph(cfg, seed, graph, mode, GncSource.EXTERNAL if gnc_cmd else opts["gnc"], disperse)
         write_atomic(run_dir / SUMMARY_FILE, json.dumps(summary, indent=2) + "\n")
     return FlightResult.from_summary(summary, run_dir)
 
@@ -600,7 +601,7 @@ def _fly_body(cfg: dict, engine: Engine | str | None, out: str | Path | None, *,
     if engine == Engine.ROS:
         raise ScenarioError(f"--engine ros: a generic rigid body (body.enabled: true) flies in-process only: "
                             f"{BODY_ENGINE_ONLY}; fly it with --engine inprocess (the default for a body)")
-    given = [flag for flag, on in (("--gnc external", gnc != "builtin"), ("--gnc-cmd", gnc_cmd is not None),
+    given = [flag for flag, on in (("--gnc external", gnc != GncSource.BUILTIN), ("--gnc-cmd", gnc_cmd is not None),
                                    ("--mode realtime", mode != RunMode.LOCKSTEP), ("--disperse", disperse)) if on]
     if given:
         raise ScenarioError(f"{', '.join(given)}: a generic rigid body (body.enabled: true) has no GNC and no "

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
 
+from ltv_assembly.names import SensorModel
 from ltv_gnc.gnc import TRUTH_FED
 from ltv_msgs_py import contract
 from ltv_tools.recordings import COMMAND_CHANNELS, TOPIC_KEY, Recording, RecordingError, decode, run_summary, stamp_ns
@@ -92,7 +93,7 @@ def gnc_check(recording: Recording, scenario: str | os.PathLike | None = None, o
     truth_fed = cfg["navigation"]["mode"] in TRUTH_FED  # the GNC waits for the truth of each tick too
     n_gnc = int(round(cfg["rates"]["plant_hz"] / cfg["rates"]["gnc_hz"]))
     period = 1.0 / cfg["rates"]["plant_hz"]
-    flight = cfg["sensors"]["model"] == "flight"  # the built-in GNC navigates on the flight sensors' topics
+    flight = cfg["sensors"]["model"] == SensorModel.FLIGHT  # the built-in GNC navigates on the flight sensors' topics
     flight_keys = ["imu_raw", "gnss_fix", "gnss_velocity", "altimeter"] if flight else []
     names = {k: contract.TOPIC[k].name for k in ("clock", "imu", "pose", "truth", "command", "status", "ready",
                                                   *flight_keys)}

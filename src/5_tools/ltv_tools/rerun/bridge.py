@@ -30,6 +30,7 @@ import sys
 import time
 from pathlib import Path
 
+from ltv_assembly.names import Engine
 from ltv_msgs_py import contract
 
 QUEUE_DEPTH = 10000
@@ -231,7 +232,7 @@ class LiveRerun:
     the recording is and, with ``--serve``, keeps the viewer up until Ctrl-C.
     """
 
-    def __init__(self, rrd: str | None, serve: bool, engine: str = "ros", web_port: int = 0):
+    def __init__(self, rrd: str | None, serve: bool, engine: Engine | str = Engine.ROS, web_port: int = 0):
         self.enabled = rrd is not None or serve
         self.rrd = rrd or None
         self.serve = serve
@@ -239,7 +240,7 @@ class LiveRerun:
         self.web_port = web_port
         self._ctx = None
         self.run_dir: Path | None = None
-        if self.enabled and engine != "ros":
+        if self.enabled and engine != Engine.ROS:
             from ltv_assembly.scenario import ScenarioError
 
             raise ScenarioError("--rerun and --serve need --engine ros (convert an in-process run's "
@@ -303,8 +304,8 @@ class LiveRerun:
 
 
 def rerun_live(args) -> LiveRerun:
-    return LiveRerun(getattr(args, "rerun", None), bool(getattr(args, "serve", False)), getattr(args, "engine", "ros"),
-                     int(getattr(args, "web_port", 0) or 0))
+    return LiveRerun(getattr(args, "rerun", None), bool(getattr(args, "serve", False)),
+                     getattr(args, "engine", Engine.ROS), int(getattr(args, "web_port", 0) or 0))
 
 
 ANNOUNCE_PERIOD_S = 0.2  # discovery announcements of the bridge's participant (Fast DDS default: 3 s)
