@@ -21,8 +21,9 @@ from ltv_plant.sensors import SensorGenerators
 
 SRC = Path(__file__).resolve().parents[1] / "src"
 WIRING = SRC / "2_contract" / "ltv_assembly" / "wiring.py"
-INPUT_TYPES = {"SensorTruth", "SensorInputs", "WindInputs", "Controls", "GncInputs"}
-"""The inputs of the blocks (and the truth inside the sensors' inputs)."""
+INPUT_TYPES = {"SensorTruth", "SensorInputs", "WindInputs", "Controls", "GncInputs", "FlightTruth",
+               "FlightGenerators", "SensorGenerators"}
+"""The inputs of the blocks (and the truths inside the sensors' inputs, the generators they draw from)."""
 
 
 def constructions(source: str, filename: str = "<src>") -> list[tuple[int, str]]:

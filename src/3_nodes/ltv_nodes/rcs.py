@@ -15,12 +15,21 @@ k).  A rejected message answers nothing.  The driver does not read /clock.
 from __future__ import annotations
 
 import sys
+from typing import NamedTuple
 
 from ltv_assembly.names import RunMode
+from ltv_assembly.wiring import rcs_inputs
 from ltv_msgs_py.contract import COMMAND, STAMP_INDEX, THRUSTERS, TRUTH, MalformedMessage
 from ltv_msgs_py.ros import array_bytes, checked_tick, read_array_bytes
 from ltv_nodes.entry import main_for
 from ltv_nodes.node import LtvNode
+
+
+class RollCommand(NamedTuple):
+    """The part of a GNC command message that the RCS reads (:func:`ltv_assembly.wiring.rcs_inputs`)."""
+
+    roll_cmd: float
+    """The roll signal u_l (eq. (29)), +-1 = full RCS moment."""
 
 
 class RcsNode(LtvNode):
@@ -35,8 +44,8 @@ class RcsNode(LtvNode):
         gmax = self.system.plant.model.actuators.gimbal_max_rad
         self.ranges = {"gimbal_n_cmd": (-gmax, gmax), "gimbal_m_cmd": (-gmax, gmax)}
         self.pub = {"thrusters": self.publisher("thrusters")}
-        self.commands: dict[int, float] = {}
-        self.roll_cmd = 0.0
+        self.commands: dict[int, RollCommand] = {}
+        self.command = RollCommand(0.0)  # the latest command consumed
         self.pending: list[int] = []
         self.next_truth = 0  # the next truth tick expected
         self.next_command = 0  # the first GNC tick whose command is not consumed yet
@@ -47,13 +56,13 @@ class RcsNode(LtvNode):
     def on_command(self, raw: bytes) -> None:
         try:
             v = read_array_bytes(COMMAND, raw, self.ranges)
-            value = COMMAND.unpack(v, "roll_cmd")
+            command = RollCommand(COMMAND.unpack(v, "roll_cmd"))
             k = checked_tick(v[STAMP_INDEX], self.base_period, COMMAND.name)
         except MalformedMessage as exc:
             self.reject("command", exc)
             return
         if self.mode != RunMode.LOCKSTEP:
-            self.roll_cmd = value
+            self.command = command
             return
         if k % self.n_gnc or k < self.next_command or k in self.commands:
             self.reject("command", f"command for tick {k}: not a GNC tick, or already answered", "duplicate"
@@ -66,7 +75,7 @@ class RcsNode(LtvNode):
             self.reject("command", f"command for tick {k}, beyond the ticks the plant can be at "
                                    f"(truth seen up to tick {self.next_truth - 1})", "off_tick")
             return
-        self.commands[k] = value
+        self.commands[k] = command
         self.drain()
 
     def on_truth(self, raw: bytes) -> None:
@@ -91,14 +100,14 @@ class RcsNode(LtvNode):
             while self.next_command <= k:
                 if self.next_command not in self.commands:
                     return
-                self.roll_cmd = self.commands.pop(self.next_command)
+                self.command = self.commands.pop(self.next_command)
                 self.next_command += self.n_gnc
             self.pending.pop(0)
             self.modulate(k * self.base_period)
 
     def modulate(self, t: float) -> None:
         """Step the PWPF modulator on the latest roll command; publish the thruster states."""
-        self.state, out = self.rcs.step(t, self.state, self.roll_cmd)
+        self.state, out = self.rcs.step(t, self.state, rcs_inputs(self.command))
         self.pub["thrusters"].publish(array_bytes(THRUSTERS, (t, *out.thrusters, out.roll_deflection)))
 
     def on_realtime_tick(self) -> None:
