@@ -33,7 +33,13 @@ class Activity(NamedTuple):
 
 @dataclass(frozen=True)
 class FaultSchedule:
-    """The faults of a scenario and their timing; a block stepped once per plant tick."""
+    """The faults of a scenario and their timing, stepped once per plant tick.
+
+    Not a :class:`ltv_plant.block.Block` of ``System.blocks``: it runs at the plant's period, is stepped
+    on the base tick's index ``k`` rather than a time (counting in whole ticks keeps the triggers
+    exact), at the start of every tick, by the wiring (:func:`ltv_assembly.wiring.step_faults`), and its
+    :class:`Activity` is an input of the blocks that host the faults.
+    """
 
     faults: tuple = ()
     period_s: float = 0.02  # the plant period (base tick)

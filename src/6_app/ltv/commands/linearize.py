@@ -171,7 +171,7 @@ def plot_channel(path: Path, name: str, channel: str, rows: list[tuple]) -> None
         ax.set_title(title, fontsize=9)
     fig.colorbar(sc, ax=axes, label="time [s] (scatter panels)", shrink=0.6)
     ax = axes.ravel()[3]
-    # the paper's gains drawn last, thick and on top: they used to hide under the LQR lines
+    # the paper's gains drawn last, thick and on top (zorder): the LQR lines run close to them and would hide them
     styles = {"open": ("tab:red", "-", 1.2, 2), "lqr": ("tab:green", "-", 1.0, 3),
               "lqr_pointwise": ("tab:olive", ":", 1.0, 3), "lqr_actuators": ("tab:green", "--", 1.0, 3),
               "paper": ("tab:blue", "-", 2.6, 5), "paper_actuators": ("tab:blue", "--", 2.0, 4)}
