@@ -14,12 +14,13 @@ The batch engine must give, member by member, the very same bits as a
 single run.  +, -, *, / and sqrt are correctly rounded by IEEE 754 in Python
 and in numpy alike, so the same expression written in the same order gives the
 same result on floats and on arrays.  The transcendental functions are not:
-on this machine (numpy 2.4, AVX-512) ``np.exp`` differs from ``math.exp`` in
-the last bit for about 5 % of arguments, ``np.log`` for a few in 1e5, and
-``np.arctan2`` / ``np.hypot`` / ``np.power`` differ from their ``math``
-counterparts too (``tests/test_batch.py`` measures it).  numpy's own ufunc
+numpy's vectorised ``np.exp``, ``np.log``, ``np.arctan2``, ``np.hypot`` and
+``np.power`` differ from their ``math`` counterparts in the last bit for some
+arguments, how many depending on the CPU and the numpy build
+(docs/performance.md gives the proportions measured).  numpy's own ufunc
 gives the same bits for an argument whether it is a Python float, a 0-d
-array, or any element of a contiguous or strided array (also measured), so
+array, or any element of a contiguous or strided array
+(``tests/test_batch.py`` checks the two namespaces against each other), so
 both namespaces use the numpy ufunc for exp, log, sin, cos and atan2; the
 scalar namespace converts the result back to a Python ``float`` so that the
 rest of a scalar step keeps the fast float arithmetic (the ufunc call costs the

@@ -1,9 +1,11 @@
 """Default block rates [Hz] of the SIL graph (overridable per scenario, section 'rates').
 
 The plant period is the base tick: every other rate divides it into a whole
-number of ticks.  50 Hz everywhere keeps a lockstep tick through the four-hop
-ROS chain (plant -> sensors -> GNC -> RCS -> plant, about 1.3 ms measured)
-near 16x real time, while the RK4 integrator runs two substeps per tick.
+number of ticks.  At 50 Hz everywhere a lockstep tick through the four-hop
+ROS chain (plant -> sensors -> GNC -> RCS -> plant) takes a small fraction of
+the 20 ms period, so a lockstep flight runs many times faster than real time
+(docs/performance.md gives the figures), while the RK4 integrator runs two
+substeps per tick.
 """
 
 PLANT_HZ = 50.0

@@ -32,11 +32,12 @@ def take_queued(executor, limit_s: float, callbacks, finished=lambda: False, clo
 
 PACER_MARGIN_S = 0.0008
 """How long before each real-time deadline :func:`run_paced` stops running callbacks and waits
-on the clock instead (a callback of the graph takes 0.2-0.7 ms of Python here)."""
+on the clock instead: longer than a callback of the graph takes, so that none overruns the deadline
+(docs/performance.md gives the figures)."""
 WAKE_UP_S = 0.0002
-"""How much later than asked ``time.sleep`` returns on these machines (measured: 0.14-0.25 ms, p1-p99);
-the pacer's sleep ends this much early so that the tick starts on its deadline.  Busy-waiting the
-last fraction instead was measured worse (p99 0.4 ms, max 8 ms: a spinning process loses its core)."""
+"""How much later than asked ``time.sleep`` typically returns; the pacer's sleep ends this much early
+so that the tick starts on its deadline.  It sleeps rather than busy-waiting the last fraction: a
+spinning process loses its core to the others and wakes up later still (docs/performance.md)."""
 
 
 def wait_until(executor, deadline: float, finished, margin_s: float = PACER_MARGIN_S,
