@@ -25,13 +25,17 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from ltv_plant.dynamics import model_params
+from ltv_plant.block import Block
+from ltv_plant.dynamics import BODY_RATES, N_STATE, POSITION, QUATERNION, VELOCITY, model_params
 
 from .guidance import G_PHASE, N_GUIDANCE_OUT, Guidance, Phase, guidance_params, guidance_step_of, state_vector
 from .navigation import NavEstimate
 
-N_TRUE_STATE = 17
+N_TRUE_STATE = N_STATE
 """The plant's state vector length (:data:`ltv_plant.dynamics.STATE_FIELDS`)."""
+N_GUIDED_STATE = BODY_RATES.stop
+"""The leading components of the plant's state the guidance kernel reads: position, velocity,
+quaternion and body rates."""
 
 
 class ReferenceState(NamedTuple):
@@ -42,9 +46,9 @@ class ReferenceState(NamedTuple):
 
 
 @dataclass(frozen=True)
-class ReferencePhase:
-    """A block at the GNC rate: ``step(t, state, x)`` -> (state, phase) from the true state ``x``
-    (the plant's state vector: position, velocity, quaternion, body rates first).
+class ReferencePhase(Block):
+    """A block at the GNC rate: ``step(t, state, inputs)`` -> (state, phase); its inputs are the true
+    state (the plant's state vector: position, velocity, quaternion, body rates first).
     """
 
     guidance: Guidance
@@ -97,7 +101,7 @@ class ReferencePhase:
         start = state.descent_start
         return start is None or (isinstance(start, np.ndarray) and bool(np.isnan(start[:, 0]).any()))
 
-    def step(self, t: float, state: ReferenceState, x, rng=None) -> tuple[ReferenceState, Any]:
+    def step(self, t: float, state: ReferenceState, inputs, rng=None) -> tuple[ReferenceState, Any]:
         """One GNC tick of the phase manager on the true state.
 
         Parameters
@@ -106,7 +110,7 @@ class ReferencePhase:
             Time of the tick [s].
         state : ReferenceState
             The reference guidance's state before the tick.
-        x : sequence
+        inputs : sequence
             The plant's true state vector (position [m], velocity [m/s], quaternion, body rates
             [rad/s] first: :data:`ltv_plant.dynamics.IDX`); floats, or (N,) arrays in a batch.
         rng : None
@@ -119,9 +123,9 @@ class ReferencePhase:
         phase : int or numpy.ndarray
             The reference phase (a :class:`ltv_gnc.guidance.Phase` value; (N,) in a batch).
         """
-        start = state.descent_start
+        x, start = inputs, state.descent_start
         if isinstance(start, np.ndarray):  # a batch
-            truth = NavEstimate(tuple(x[0:3]), tuple(x[3:6]), tuple(x[6:10]), tuple(x[10:13]))
+            truth = NavEstimate(tuple(x[POSITION]), tuple(x[VELOCITY]), tuple(x[QUATERNION]), tuple(x[BODY_RATES]))
             g_state, out = self.guidance.step(t, state.guidance, truth)
             phase = np.asarray(out.phase)
             new = np.isnan(start[:, 0]) & (phase >= Phase.DESCENT.value)
@@ -134,8 +138,8 @@ class ReferencePhase:
         # a single flight: the guidance kernel on the state vector (Guidance.step's bits, without naming
         # the state's fields at every tick)
         g_state = state.guidance.copy()
-        guidance_step_of(guidance_params(self.guidance), self._plant_params, g_state, np.array(x[:13], dtype=float),
-                         np.empty(N_GUIDANCE_OUT))
+        guidance_step_of(guidance_params(self.guidance), self._plant_params, g_state,
+                         np.array(x[:N_GUIDED_STATE], dtype=float), np.empty(N_GUIDANCE_OUT))
         phase = int(g_state[G_PHASE])
         if start is None and phase >= Phase.DESCENT.value:
             start = (float(t), *(float(v) for v in x[:N_TRUE_STATE]))

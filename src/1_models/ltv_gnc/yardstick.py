@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import math
 
-from ltv_plant.dynamics import IDX, PlantModel
+from ltv_plant.dynamics import MASS, POSITION, VELOCITY, PlantModel, Y
 
 from .optimal import DescentError, DescentLimits, DescentMode, solve_descent
 
@@ -26,7 +26,6 @@ THROTTLE_MARGIN = 0.1
 :meth:`ltv_gnc.optimal.DescentLimits.from_vehicle`): the tracking loops' authority."""
 NODES = 30
 """Nodes of the optimum's discretisation."""
-MASS = IDX["mass"]
 
 
 def descent_limits(model: PlantModel, reserve_kg: float, throttle_margin: float = THROTTLE_MARGIN) -> DescentLimits:
@@ -85,7 +84,7 @@ def descent_yardstick(model: PlantModel, reserve_kg: float, descent_start, targe
     t0, x = float(descent_start[0]), [float(v) for v in descent_start[1:]]
     mass0 = x[MASS]
     reasons = []
-    detail = {"position_m": x[0:3], "velocity_mps": x[3:6], "mass_kg": mass0,
+    detail = {"position_m": x[POSITION], "velocity_mps": x[VELOCITY], "mass_kg": mass0,
               "target_m": [float(target_xz[0]), 0.0, float(target_xz[1])], "tf_s": None, "limiting": None,
               "trajectory": None}
     out["descent_start_s"] = t0
@@ -101,9 +100,9 @@ def descent_yardstick(model: PlantModel, reserve_kg: float, descent_start, targe
         if not mass0 > limits.final_mass_min_kg:
             raise DescentError(f"the mass at the start of the descent ({mass0:.3f} kg) is not above the dry mass "
                                f"plus the reserve ({limits.final_mass_min_kg:g} kg)")
-        if x[1] < 0.0:
-            raise DescentError(f"the start of the descent is below the ground (y = {x[1]:.3f} m)")
-        sol = solve_descent(x[0:3], x[3:6], mass0, detail["target_m"], limits, nodes=NODES,
+        if x[Y] < 0.0:
+            raise DescentError(f"the start of the descent is below the ground (y = {x[Y]:.3f} m)")
+        sol = solve_descent(x[POSITION], x[VELOCITY], mass0, detail["target_m"], limits, nodes=NODES,
                             mode=DescentMode.MIN_FUEL)
     except DescentError as exc:
         reasons.append(f"no optimum: {exc}")
