@@ -201,9 +201,10 @@ SCHEMA: dict[str, dict[str, Field]] = {
         "airspeed_floor_mps": F(5.0, 0.1, 100.0, "m/s", "frozen-field floor at hover"),
     },
     "sensors": {
-        "model": S("paper", ("paper", "flight"), "paper: truth plus the uniform noise of section 6.3 on the IMU and "
-                   "pose topics; flight: also the IMU, GNSS and altimeter of the imu, gnss and altimeter sections "
-                   "on their own topics, and the built-in GNC navigates on them (docs/sensors.md)"),
+        "model": S(SensorModel.PAPER.value, tuple(m.value for m in SensorModel),
+                   "paper: truth plus the uniform noise of section 6.3 on the IMU and pose topics; flight: also the "
+                   "IMU, GNSS and altimeter of the imu, gnss and altimeter sections on their own topics, and the "
+                   "built-in GNC navigates on them (docs/sensors.md)"),
         "enabled": B(True, "add sensor noise"),
         "attitude_noise_deg": F(1.0 / 60.0, 0.0, 10.0, "deg", "uniform +-, per axis (6.3)"),
         "position_noise_m": F(0.3, 0.0, 100.0, "m", "uniform +-, per axis (6.3)"),
