@@ -111,8 +111,7 @@ class FlightNavigator:
         -------
         float
         """
-        a = self.spec.altimeter
-        return a.noise_sigma_m + a.noise_fraction * range_m
+        return self.spec.altimeter.range_sigma_m(range_m)
 
     def step(self, t, state: FlightNavState, inputs, rng=None) -> tuple[FlightNavState, NavEstimate]:
         """Run the filter over the samples of a GNC period.

@@ -235,7 +235,7 @@ class SensorsNode(LtvNode):
         reading = range_as_read(sample.altimeter, flight.spec.altimeter)
         if reading is not None:
             a = flight.spec.altimeter
-            sigma = a.noise_sigma_m + a.noise_fraction * (reading.range_m if reading.valid else 0.0)
+            sigma = a.range_sigma_m(reading.range_m if reading.valid else 0.0)
             self.pub["altimeter"].publish(range_bytes(t, reading.range_m, a.min_range_m, a.max_range_m,
                                                       math.radians(a.field_of_view_deg), sigma * sigma))
 

@@ -60,6 +60,20 @@ class AltimeterSpec:
     position_body_m: tuple = (0.0, 0.0, 0.0)
     field_of_view_deg: float = 2.0
 
+    def range_sigma_m(self, range_m: float) -> float:
+        """The one sigma of a reading at a range: ``noise_sigma_m + noise_fraction * range_m`` [m].
+
+        Parameters
+        ----------
+        range_m : float
+            The range [m].
+
+        Returns
+        -------
+        float
+        """
+        return self.noise_sigma_m + self.noise_fraction * range_m
+
 
 def validate_altimeter_spec(spec: AltimeterSpec, tick_s: float | None = None,
                             prefix: str = "altimeter") -> AltimeterSpec:
@@ -191,4 +205,4 @@ class AltimeterBlock:
             return None, AltimeterReading(math.inf, False)
         if true_range < spec.min_range_m:
             return None, AltimeterReading(-math.inf, False)
-        return None, AltimeterReading(true_range + (spec.noise_sigma_m + spec.noise_fraction * true_range) * w, True)
+        return None, AltimeterReading(true_range + spec.range_sigma_m(true_range) * w, True)
