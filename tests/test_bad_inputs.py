@@ -91,6 +91,16 @@ def test_a_gnc_command_that_cannot_start_is_refused_before_the_run(tmp_path, cmd
     assert "--gnc-cmd" in err and "cannot start" in err and named in err
 
 
+def test_a_gnc_that_starts_and_exits_before_the_flight_is_named_with_its_code(tmp_path):
+    """A GNC that starts but exits before the flight begins: the run fails (exit 1) naming the node, its
+    exit code and that the flight had not begun (the plant's clock never moved)."""
+    out = tmp_path / "run"
+    p = ltv("run", CASE1, "--gnc-cmd", "sh -c 'exit 3'", "--out", out, "--gnc-wait", "60")
+    assert p.returncode == 1, p.stdout + p.stderr
+    assert "Traceback" not in p.stderr
+    assert "node 'gnc_external' exited with code 3 before the flight began" in p.stdout + p.stderr
+
+
 def test_gnc_commands_that_can_start_pass_the_check():
     from ltv.gnc_command import gnc_command_problem
 

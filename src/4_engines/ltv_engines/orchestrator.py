@@ -394,7 +394,10 @@ def _watch(procs: dict, result: GraphResult, progress, monitor, t0: float, optio
             if c is not None:
                 result.exit_codes[name] = c
                 result.failed_node = name
-                result.failure = f"node '{name}' exited with code {c} during the flight"
+                when = ""
+                if monitor is not None:
+                    when = " during the flight" if monitor.info.get("t", 0.0) > 0 else " before the flight began"
+                result.failure = f"node '{name}' exited with code {c}{when}"
                 return
         if monitor is not None:
             monitor.spin(0.05)
