@@ -74,10 +74,12 @@ CONSTANT_FLOOR = 1e-8
 
 EXCEPTIONS: dict[tuple[str, str], str] = {
     ("Atmos_06", "TAS"): (
-        "only three tools publish the true airspeed (sim_01, sim_02, sim_06), and sim_06's departs from its own "
-        "Earth-relative speed sqrt(vN^2 + vE^2 + vD^2) by up to 0.0062 nmi/h (0.0012 % of the range, at 30 s) "
-        "although no wind blows (sim_01: 9e-7, sim_02: 6e-6 nmi/h). Our true airspeed is our Earth-relative "
-        "speed, whose down component agrees with sim_04's (a tool that publishes no airspeed) to 2e-5 ft/s. "
+        "only three of the five tools publish the true airspeed (sim_01, sim_02, sim_06), so its mean is not "
+        "the five tools' mean of the speed. sim_01 and sim_02 fall 0.042 and 0.017 ft/s from our down velocity "
+        "(within the five tools' spread of it: ours 9.3e-4 %, theirs up to 0.011 %, and 2e-5 ft/s from sim_04's), "
+        "and sim_06's true airspeed departs from its own Earth-relative speed sqrt(vN^2 + vE^2 + vD^2) by up to "
+        "0.0062 nmi/h although no wind blows (sim_01: 9e-7, sim_02: 6e-6 nmi/h). Our true airspeed is our "
+        "Earth-relative speed: 0.025, 0.010 and 0.007 nmi/h from sim_01's, sim_02's and sim_06's. "
         "Measured: ours 0.0027 %, the three tools up to 0.0022 %; accepted up to their leave-one-out deviation "
         "(0.0032 %), the spread of a tool measured against the others' mean as ours is."),
 }
