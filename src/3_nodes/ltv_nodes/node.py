@@ -22,13 +22,14 @@ import json
 import os
 import time
 import traceback
+from enum import StrEnum
 from pathlib import Path
 
 import rclpy
 from rclpy.node import Node
 
 from ltv_assembly.build import build
-from ltv_assembly.names import RunMode
+from ltv_assembly.names import GncSource, RunMode
 from ltv_assembly.scenario import load
 from ltv_msgs_py import contract
 from ltv_msgs_py.ros import qos_profile, topic_class
@@ -65,16 +66,12 @@ class LtvNode(Node):
             raise SystemExit(f"{self.get_name()}: parameter 'scenario' is required")
         self.cfg = load(scenario)
         self.seed = int(self.get_parameter("seed").value)
-        mode = self.get_parameter("mode").value
-        if mode not in tuple(RunMode):
-            allowed = " or ".join(f"'{m}'" for m in RunMode)
-            raise SystemExit(f"{self.get_name()}: parameter 'mode' must be {allowed}, got {mode!r}")
-        self.mode = RunMode(mode)
+        self.mode = self.choice("mode", RunMode)
         self.run_dir = self.get_parameter("run_dir").value
         self.system, self.rngs = build(self.cfg, self.seed, disperse=bool(self.get_parameter("disperse").value))
         self.base_period = self.system.plant.period_s
-        self.declare_parameter("gnc", "builtin")
-        self.gnc_kind = self.get_parameter("gnc").value  # 'builtin' or 'external'
+        self.declare_parameter("gnc", GncSource.BUILTIN.value)
+        self.gnc_kind = self.choice("gnc", GncSource)
         self.qos = qos_profile(contract.QOS_LOCKSTEP)
         self._pubs: dict = {}  # key -> (publisher, expected matched subscribers)
         self._subs: list = []  # (key, subscription, expected matched publishers)
@@ -97,6 +94,32 @@ class LtvNode(Node):
     # -- the node's life: ready, then spin (real time: at wall-clock deadlines) ----
     realtime_period_s: float | None = None
     """Period of :meth:`on_realtime_tick` in real-time mode (None: the node only reacts to messages)."""
+
+    def choice(self, name: str, vocabulary: type[StrEnum]) -> StrEnum:
+        """Read the string parameter ``name`` as a member of ``vocabulary``.
+
+        Parameters
+        ----------
+        name : str
+            The declared parameter.
+        vocabulary : type[StrEnum]
+            Its closed set of values.
+
+        Returns
+        -------
+        StrEnum
+            The member that the parameter names.
+
+        Raises
+        ------
+        SystemExit
+            When the parameter names no member (the message lists the allowed values).
+        """
+        value = self.get_parameter(name).value
+        if value not in tuple(vocabulary):
+            allowed = " or ".join(f"'{m}'" for m in vocabulary)
+            raise SystemExit(f"{self.get_name()}: parameter {name!r} must be {allowed}, got {value!r}")
+        return vocabulary(value)
 
     def on_realtime_tick(self) -> None:
         """Called every ``realtime_period_s`` of wall time in real-time mode."""

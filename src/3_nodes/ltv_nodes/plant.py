@@ -30,7 +30,7 @@ import math
 import sys
 import time
 
-from ltv_assembly.names import RunMode
+from ltv_assembly.names import GncSource, RunMode
 from ltv_assembly.run_constants import constants_values
 from ltv_assembly.wiring import initial_controls, plant_controls, step_faults, step_retargets
 from ltv_gnc.reference_phase import descent_start_of
@@ -112,13 +112,13 @@ class PlantNode(LtvNode):
         self.inputs = dict(INPUT_LAYOUTS)
         if self.schedule:
             self.pub["faults"] = self.publisher("faults", expect=len(contract.TOPIC["faults"].subscribers)
-                                                - (self.gnc_kind != "builtin"))
+                                                - (self.gnc_kind != GncSource.BUILTIN))
         self.fs = self.schedule.initial_state() if self.schedule else None
         # retargets (ltv_gnc.retarget): the plant decides them on the truth, publishes the active target
         self.retargets = self.system.retargets
         if self.retargets:
             self.pub["target"] = self.publisher("target", expect=len(contract.TOPIC["target"].subscribers)
-                                                - (self.gnc_kind != "builtin"))
+                                                - (self.gnc_kind != GncSource.BUILTIN))
         self.retarget_state = self.retargets.initial_state() if self.retargets else None
         self.target = None
         self.act = None
@@ -282,12 +282,12 @@ class PlantNode(LtvNode):
             self.become_ready(self.startup_timeout_s)
         except TimeoutError as exc:
             cmd = contract.TOPIC["command"].name
-            if self.gnc_kind != "builtin" and f"{cmd} has 0/" in str(exc):
+            if self.gnc_kind != GncSource.BUILTIN and f"{cmd} has 0/" in str(exc):
                 raise TimeoutError(f"no GNC appeared within {self.startup_timeout_s:g} s: {cmd} has no publisher "
                                    "(start the GNC with the environment of RUN_DIR/gnc_env.sh; "
                                    "see docs/interface.md)") from None
             raise
-        need = {"recorder", "sensors", "rcs"} | ({"gnc"} if self.gnc_kind == "builtin" else set())
+        need = {"recorder", "sensors", "rcs"} | ({"gnc"} if self.gnc_kind == GncSource.BUILTIN else set())
         need |= set(self.observers)
         deadline = time.monotonic() + self.startup_timeout_s
         external_seen = None
@@ -295,7 +295,7 @@ class PlantNode(LtvNode):
         report = time.monotonic() + 5.0
         while True:
             if need <= self.ready_nodes:
-                if self.gnc_kind == "builtin" or "gnc" in self.ready_nodes:
+                if self.gnc_kind == GncSource.BUILTIN or "gnc" in self.ready_nodes:
                     self.handshake = {r: "announced" for r in sorted(self.ready_nodes)}
                     return
                 seen = (self.count_publishers(contract.TOPIC["command"].name) >= 1
@@ -318,11 +318,11 @@ class PlantNode(LtvNode):
                 self.get_logger().info(f"plant: ready so far: {sorted(self.ready_nodes)}")
             if time.monotonic() > deadline:
                 missing = sorted(need - self.ready_nodes) + (["gnc"] if "gnc" not in self.ready_nodes else [])
-                if missing == ["gnc"] and self.gnc_kind != "builtin" and announcing:
+                if missing == ["gnc"] and self.gnc_kind != GncSource.BUILTIN and announcing:
                     raise TimeoutError(f"the external GNC has a writer on {contract.TOPIC['ready'].name} but "
                                        f"announced nothing within {self.startup_timeout_s:g} s "
                                        "(see docs/interface.md)")
-                if missing == ["gnc"] and self.gnc_kind != "builtin":
+                if missing == ["gnc"] and self.gnc_kind != GncSource.BUILTIN:
                     raise TimeoutError(f"no GNC appeared within {self.startup_timeout_s:g} s: no readiness "
                                        f"announcement on {contract.TOPIC['ready'].name} and no publisher on "
                                        f"{contract.TOPIC['command'].name} (see docs/interface.md)")
@@ -360,7 +360,7 @@ class PlantNode(LtvNode):
             time.sleep(0.02)
             self.endpoints = self.graph()
         self.trust_current_publishers()
-        builtin = {"plant", "sensors", "rcs"} | ({"gnc"} if self.gnc_kind == "builtin" else set())
+        builtin = {"plant", "sensors", "rcs"} | ({"gnc"} if self.gnc_kind == GncSource.BUILTIN else set())
         for t in contract.data_topics(bool(self.retargets), self.system.flight_sensors is not None):
             if t.publisher not in builtin:
                 continue

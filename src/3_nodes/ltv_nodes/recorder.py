@@ -16,6 +16,7 @@ import sys
 import time
 from pathlib import Path
 
+from ltv_assembly.names import GncSource
 from ltv_msgs_py import contract
 from ltv_msgs_py.cdr import array_data
 from ltv_msgs_py.ros import message_class, qos_profile
@@ -75,7 +76,7 @@ class RecorderNode(LtvNode):
             self.writer.add_channel(topic.name, topic.type, qos_profiles_yaml(q.reliability, q.durability,
                                                                               q.history, q.depth))
             cls = message_class(topic.type)
-            optional = topic.optional_for_external_gnc and self.gnc_kind != "builtin"
+            optional = topic.optional_for_external_gnc and self.gnc_kind != GncSource.BUILTIN
             # only the plant's messages start the flight: in real time the RCS driver ticks on its own
             # clock, and an external GNC may publish, before the plant has heard the announcements
             self.subscription(topic.key, lambda raw, t=topic, c=cls: self.on_raw(t, c, raw),

@@ -13,7 +13,7 @@ import math
 import sys
 import time
 
-from ltv_assembly.names import RunMode
+from ltv_assembly.names import GncSource, RunMode
 from ltv_assembly.wiring import (
     flight_generators,
     flight_sensor_inputs,
@@ -62,7 +62,7 @@ class SensorsNode(LtvNode):
         self.n_sens = self.ticks("sensors_hz")
         # an external GNC may not read both sensor topics: count on the recorder only (the GNC's own
         # readiness announcement covers its subscriptions, docs/interface.md)
-        gnc_reads = 1 if self.gnc_kind == "builtin" else 0
+        gnc_reads = 1 if self.gnc_kind == GncSource.BUILTIN else 0
         paper_gnc_reads = gnc_reads if self.system.flight_sensors is None else 0  # the flight GNC reads its own
         self.pub = {"wind": self.publisher("wind")}
         for key in ("imu", "pose"):
@@ -104,7 +104,7 @@ class SensorsNode(LtvNode):
         a volatile first message would be lost to it.  A GNC that reads neither topic costs
         GNC_READER_WAIT_S once, with a warning.
         """
-        if self.gnc_kind != "builtin":
+        if self.gnc_kind != GncSource.BUILTIN:
             own = {key: self._pubs[key][1] + len(self.observers) for key in ("imu", "pose")}
             deadline = time.monotonic() + self.GNC_READER_WAIT_S
             while not any(self._pubs[key][0].get_subscription_count() > n for key, n in own.items()):

@@ -5,7 +5,7 @@ import math
 import sys
 
 from ltv_assembly.build import build
-from ltv_assembly.names import Engine, RunMode
+from ltv_assembly.names import Engine, GncSource, RunMode
 from ltv_engines.inprocess import FlightOutcome
 from ltv_engines.summary import honest_ending, summarise
 from ltv_plant.plant import PlantState, Touchdown
@@ -31,7 +31,7 @@ def plant_report_to_outcome(node: dict) -> FlightOutcome:
                         retargets=node.get("retargets"))
 
 
-def summarise_graph(cfg: dict, seed: int, graph: GraphResult, mode: RunMode, gnc: str, disperse: bool) -> dict:
+def summarise_graph(cfg: dict, seed: int, graph: GraphResult, mode: RunMode, gnc: GncSource, disperse: bool) -> dict:
     """The summary.json of a graph run: the in-process fields plus the graph's own."""
     system, _ = build(cfg, seed, disperse=disperse)
     plant = graph.nodes.get("plant")
@@ -92,8 +92,8 @@ def summarise_graph(cfg: dict, seed: int, graph: GraphResult, mode: RunMode, gnc
         summary["timing"] = timing
     if plant is not None:
         summary["handshake"] = dict(plant.get("handshake") or {})
-        if gnc == "builtin" and "gnc" in summary["handshake"]:
-            summary["handshake"]["gnc"] = "builtin"
+        if gnc == GncSource.BUILTIN and "gnc" in summary["handshake"]:
+            summary["handshake"]["gnc"] = GncSource.BUILTIN.value
         summary["ready_received"] = plant.get("ready_received")
         summary["end_reason"] = plant.get("end_reason")
     if graph.gnc_exit is not None:

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import sys
 
-from ltv_assembly.names import FLIGHT_ENGINES, Engine, RunMode
+from ltv_assembly.names import FLIGHT_ENGINES, Engine, GncSource, RunMode
 from ltv_assembly.scenario import ScenarioError, load
 
 from .common import EXIT_BAD_INPUT, EXIT_INTERRUPTED, FLIGHT_EXIT_HELP, SET_HELP, choices, parse_set
@@ -187,7 +187,7 @@ def add_parser(sub) -> None:
                         "(a generic body, body.enabled: in-process only, the default for it)")
     r.add_argument("--mode", default=RunMode.LOCKSTEP, choices=choices(RunMode),
                    help="ros engine: lockstep (deterministic, default) or realtime (wall-clock timers)")
-    r.add_argument("--gnc", default="builtin", choices=["builtin", "external"],
+    r.add_argument("--gnc", default=GncSource.BUILTIN, choices=choices(GncSource),
                    help="external: start everything but the GNC and wait for one on the contract topics")
     r.add_argument("--gnc-cmd", metavar="COMMAND", help="launch COMMAND (a shell command line) as the GNC")
     r.add_argument("--gnc-timeout", type=float, default=5.0, metavar="S",
