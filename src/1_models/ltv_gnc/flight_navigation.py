@@ -22,6 +22,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from ltv_plant.block import Block
 from ltv_plant.flight_sensors.suite import FlightSensorSpec
 
 from .eskf import EskfBlock, EskfInputs, EskfParams, EskfState, quaternion_exp, quaternion_product
@@ -67,9 +68,10 @@ class FlightNavState(NamedTuple):
 
 
 @dataclass(frozen=True)
-class FlightNavigator:
-    """The navigation of the flight sensors as the GNC's navigator: :meth:`step` takes the samples of a
-    GNC period and returns the estimate (:class:`ltv_gnc.navigation.NavEstimate`).
+class FlightNavigator(Block):
+    """The navigation of the flight sensors as the GNC's navigator (:class:`ltv_plant.block.Block`): inputs
+    the samples of a GNC period, state :class:`FlightNavState`, output the estimate
+    (:class:`ltv_gnc.navigation.NavEstimate`).
     """
 
     spec: FlightSensorSpec
@@ -79,6 +81,7 @@ class FlightNavigator:
     initial_quaternion: tuple
     earth_rate_local_radps: tuple = (0.0, 0.0, 0.0)
     name: str = "flight_navigation"
+    period_s: float = 0.02  # the GNC's period [s]: each step runs the filter over that period's IMU samples
 
     def __post_init__(self):
         spec = self.spec

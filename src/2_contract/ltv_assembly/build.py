@@ -16,7 +16,7 @@ from ltv_gnc.optimal_guidance import OptimalGuidance
 from ltv_gnc.reference_phase import ReferencePhase
 from ltv_gnc.retarget import RetargetSchedule, parse_retargets
 from ltv_plant.dynamics import POSITION, QUATERNION, VELOCITY, PlantModel
-from ltv_plant.earth import Earth, LaunchSite, earth_rate_local, make_earth
+from ltv_plant.earth import Earth, EarthModel, LaunchSite, earth_rate_local, make_earth
 from ltv_plant.environment import WindBlock, WindParams
 from ltv_plant.faults import FaultSchedule, parse_faults
 from ltv_plant.flight_sensors.suite import FlightSensorBlock
@@ -144,7 +144,7 @@ def plant_earth(cfg: dict) -> LaunchSite | None:
     """The Earth of the LTV plant (``PlantModel.earth``): None on the flat Earth (uniform gravity, the
     default), else the launch site on the round or WGS-84 Earth.
     """
-    return None if cfg["earth"]["model"] == "flat" else launch_site(cfg)
+    return None if cfg["earth"]["model"] == EarthModel.FLAT else launch_site(cfg)
 
 
 def earth_rate_of(cfg: dict) -> tuple[float, float, float]:
@@ -228,7 +228,7 @@ def build(cfg: dict, seed: int | None = None, disperse: bool = False) -> tuple[S
     else:
         x0 = plant.initial_state().x
         start = aligned_start(x0[POSITION], x0[VELOCITY], x0[QUATERNION], rngs["alignment"])
-        nav = FlightNavigator(flight.spec, nominal.gravity_mps2, *start, earth_rate_of(cfg))
+        nav = FlightNavigator(flight.spec, nominal.gravity_mps2, *start, earth_rate_of(cfg), period_s=gnc_period)
     ms = mission(cfg)
     gnc = Gnc(nav, guidance_block(nominal, ms, Gains(**cfg["gains"]), gnc_period), gnc_period,
               navigation_mode=cfg["navigation"]["mode"])

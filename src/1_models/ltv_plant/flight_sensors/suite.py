@@ -29,6 +29,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from ..block import Block
 from . import checks
 from .altimeter import AltimeterBlock, AltimeterReading, AltimeterSpec, AltimeterTruth, validate_altimeter_spec
 from .gnss import GnssBlock, GnssFix, GnssSpec, GnssState, GnssTruth
@@ -85,8 +86,8 @@ class FlightSensorState(NamedTuple):
 
 
 @dataclass(frozen=True)
-class FlightSensorBlock:
-    """The flight sensors as one periodic block: inputs :class:`FlightTruth`, state
+class FlightSensorBlock(Block):
+    """The flight sensors as one periodic block (:class:`ltv_plant.block.Block`): inputs :class:`FlightTruth`, state
     :class:`FlightSensorState` (None before the first sample: the IMU's turn-on draws need its
     generator), output :class:`FlightSample`; ``period_s`` is the IMU's.
     """
@@ -145,7 +146,7 @@ class FlightSensorBlock:
         return self.altimeter is not None and tick % self.altimeter_every == 0
 
     def step(self, t: float, state, inputs: FlightTruth,
-             rng: FlightGenerators) -> tuple[FlightSensorState, FlightSample]:
+             rng: FlightGenerators | None = None) -> tuple[FlightSensorState, FlightSample]:
         """One IMU tick at ``t``.
 
         Parameters
@@ -157,13 +158,20 @@ class FlightSensorBlock:
         inputs : FlightTruth
             The truth at ``t``.
         rng : FlightGenerators
-            The IMU's, the receiver's and the altimeter's generators.
+            The IMU's, the receiver's and the altimeter's generators (required: the sensors draw).
 
         Returns
         -------
         state : FlightSensorState
         sample : FlightSample
+
+        Raises
+        ------
+        TypeError
+            When ``rng`` is not given.
         """
+        if rng is None:
+            raise TypeError(f"{self.name}: the flight sensors draw from their generators (FlightGenerators)")
         rates = tuple(float(v) for v in inputs.body_rates_radps)
         if state is None:
             state = FlightSensorState(self.imu.initial_state(rng.imu), self.gnss.initial_state(), 0, rates)
