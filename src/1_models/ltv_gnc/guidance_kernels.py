@@ -60,6 +60,14 @@ O_PHASE = GuidanceOutput._fields.index("phase")
 """The phase in the kernel's output vector (a float there, an int in :class:`GuidanceOutput`)."""
 NAV_FIELDS = ("x", "y", "z", "vx", "vy", "vz", "q1", "q2", "q3", "q4", "p", "q", "r")
 """The navigation estimate as the guidance kernel reads it: position, velocity, quaternion, body rates."""
+NAV_POSITION = slice(NAV_FIELDS.index("x"), NAV_FIELDS.index("z") + 1)
+"""The position (x, y, z) in a navigation vector: ``nav[NAV_POSITION]``."""
+NAV_VELOCITY = slice(NAV_FIELDS.index("vx"), NAV_FIELDS.index("vz") + 1)
+"""The velocity (vx, vy, vz) in a navigation vector."""
+NAV_Y, NAV_Q4 = NAV_FIELDS.index("y"), NAV_FIELDS.index("q4")
+"""The altitude y and the quaternion's scalar part q4 in a navigation vector."""
+O_VXD, O_VYD = GuidanceOutput._fields.index("vxd"), GuidanceOutput._fields.index("vyd")
+"""The velocity references V_xd, V_yd in the kernel's output vector."""
 
 A_FLOOR_MPS2 = 0.05
 """Smallest ramp acceleration the capability plan uses (a vehicle that cannot hover gets this, and the

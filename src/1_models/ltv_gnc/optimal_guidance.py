@@ -75,6 +75,7 @@ from .guidance import (
     params_for_target,
     state_vector,
 )
+from .guidance_kernels import NAV_POSITION, NAV_Q4, NAV_VELOCITY, NAV_Y, O_VXD, O_VYD
 from .optimal import solve_descent
 
 TILT_MAX_DEG = 25.0
@@ -305,7 +306,7 @@ class OptimalGuidance(Block):
         except DescentError:
             pass
         nav = np.zeros(len(NAV_FIELDS))
-        nav[9] = 1.0
+        nav[NAV_Q4] = 1.0  # the identity attitude
         tracking_step_of(self._gp(None), state_vector(self.capability.initial_state()), nav, np.array([0.0, 9.8, 0.0]),
                          math.radians(TILT_MAX_DEG), 2.0, self._lag(0.5), np.empty(N_GUIDANCE_OUT))
 
@@ -460,17 +461,17 @@ class OptimalGuidance(Block):
                 lag = self._lag(state.throttle_state)
                 return state._replace(g=g, throttle_state=lag[0] + (g[G_LAST_THROTTLE] - lag[0]) * lag[2],
                                       tick=tick), _output(out)
-        pos, vel = nav_v[0:3], nav_v[3:6]
+        pos, vel = nav_v[NAV_POSITION], nav_v[NAV_VELOCITY]
         plan, log, failed = self._replan(clock, state, pos, vel, target)
         if failed:  # no landing from the start of the descent: the capability guidance flies on
             lag = self._lag(state.throttle_state)
             return OptimalState(g, None, log, True, lag[0] + (g[G_LAST_THROTTLE] - lag[0]) * lag[2], tick), _output(out)
         g = state.g.copy()
         cmd = self._command(plan, clock, pos, vel)
-        phase = Phase.TOUCHDOWN.value if nav_v[1] <= self.mission.touchdown_altitude_m else Phase.DESCENT.value
+        phase = Phase.TOUCHDOWN.value if nav_v[NAV_Y] <= self.mission.touchdown_altitude_m else Phase.DESCENT.value
         lag = self._lag(state.throttle_state)
         tracking_step_of(gp, g, nav_v, cmd.accel_mps2, math.radians(TILT_MAX_DEG), float(phase), lag, out)
-        out[5], out[6] = cmd.velocity_ref_mps[0], cmd.velocity_ref_mps[1]
+        out[O_VXD], out[O_VYD] = cmd.velocity_ref_mps[0], cmd.velocity_ref_mps[1]
         return OptimalState(g, plan, log, False, float(lag[0]), tick), _output(out)
 
     def report(self, state: OptimalState) -> dict:
