@@ -204,7 +204,7 @@ def white_variances(spec: ImuSpec) -> tuple[np.ndarray, np.ndarray]:
     tuple of (numpy.ndarray, numpy.ndarray)
         (3,) variances [rad^2/s^2] and [m^2/s^4].
     """
-    from .imu import noise_of
+    from .imu import ACCEL, GYRO, noise_of
 
     sigma = noise_of(spec).white_sigma
-    return np.full(3, float(sigma[0]) ** 2), np.full(3, float(sigma[1]) ** 2)
+    return np.full(3, float(sigma[GYRO]) ** 2), np.full(3, float(sigma[ACCEL]) ** 2)
