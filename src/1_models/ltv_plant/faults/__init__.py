@@ -2,7 +2,7 @@
 
 A scenario's ``faults:`` list becomes a :class:`FaultSchedule` (one
 :class:`FaultSpec` per entry, in scenario order).  The schedule is a small
-stateful block of its own, stepped once per plant tick k at the start of the
+stateful stepper (not a block: it counts plant ticks), stepped once per plant tick k at the start of the
 tick, before the wind (the same place in every engine, hosted by the plant
 node in the ROS graph)::
 

@@ -1,4 +1,4 @@
-"""The fault schedule: the block that fires the triggers and says which faults act at each plant tick.
+"""The fault schedule: what fires the triggers and says which faults act at each plant tick.
 
 :class:`FaultSchedule` is stepped once per plant tick, at the start of the tick, on the true altitude
 and the reference phase (:mod:`ltv_plant.faults`); its :class:`Activity` is the input of the blocks
