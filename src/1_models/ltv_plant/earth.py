@@ -42,6 +42,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from enum import StrEnum
 
 import numpy as np
 
@@ -55,6 +56,14 @@ from .wgs84 import (
     ROTATION_RADPS as WGS84_ROTATION_RADPS,
     SEMI_MAJOR_AXIS_M as WGS84_SEMI_MAJOR_AXIS_M,
 )
+
+
+class EarthModel(StrEnum):
+    """The Earth models a scenario's ``earth.model`` names (module docstring)."""
+
+    FLAT = "flat"
+    ROUND = "round"
+    WGS84 = "wgs84"
 
 
 @kernel(inline=True)
@@ -201,7 +210,7 @@ class Ellipsoid:
     gm_m3ps2: float = WGS84_GM_M3PS2
     j2: float = WGS84_J2
     rotation_radps: float = WGS84_ROTATION_RADPS
-    name: str = "wgs84"
+    name: str = EarthModel.WGS84.value
 
     @property
     def e2(self) -> float:
@@ -381,7 +390,7 @@ class FlatEarth:
     longitude0: float = 0.0
     g0: float = G0
     rotation_radps: float = 0.0
-    name: str = "flat"
+    name: str = EarthModel.FLAT.value
 
     @property
     def omega(self) -> np.ndarray:
@@ -500,7 +509,7 @@ class FlatEarth:
 Earth = Ellipsoid | FlatEarth
 
 
-def make_earth(model: str, *, radius_m: float = MEAN_RADIUS_M, rotating: bool = True,
+def make_earth(model: EarthModel | str, *, radius_m: float = MEAN_RADIUS_M, rotating: bool = True,
                rotation_radps: float = WGS84_ROTATION_RADPS, gm_m3ps2: float = WGS84_GM_M3PS2,
                j2: float = WGS84_J2, semi_major_axis_m: float = WGS84_SEMI_MAJOR_AXIS_M,
                inverse_flattening: float = WGS84_INVERSE_FLATTENING, latitude0: float = 0.0,
@@ -509,8 +518,8 @@ def make_earth(model: str, *, radius_m: float = MEAN_RADIUS_M, rotating: bool = 
 
     Parameters
     ----------
-    model : str
-        ``flat``, ``round`` or ``wgs84``.
+    model : EarthModel or str
+        An :class:`EarthModel`: ``flat``, ``round`` or ``wgs84``.
     radius_m : float
         The sphere's radius [m] (round).
     rotating : bool
@@ -539,13 +548,14 @@ def make_earth(model: str, *, radius_m: float = MEAN_RADIUS_M, rotating: bool = 
         For an unknown model.
     """
     omega = rotation_radps if rotating else 0.0
-    if model == "flat":
+    if model == EarthModel.FLAT:
         return FlatEarth(latitude0, longitude0)
-    if model == "round":
-        return Ellipsoid(radius_m, 0.0, gm_m3ps2, 0.0, omega, "round")
-    if model == "wgs84":
-        return Ellipsoid(semi_major_axis_m, 1.0 / inverse_flattening, gm_m3ps2, j2, omega, "wgs84")
-    raise ValueError(f"earth.model: {model!r} is not a model; allowed: 'flat', 'round', 'wgs84'")
+    if model == EarthModel.ROUND:
+        return Ellipsoid(radius_m, 0.0, gm_m3ps2, 0.0, omega, EarthModel.ROUND.value)
+    if model == EarthModel.WGS84:
+        return Ellipsoid(semi_major_axis_m, 1.0 / inverse_flattening, gm_m3ps2, j2, omega, EarthModel.WGS84.value)
+    allowed = ", ".join(repr(m.value) for m in EarthModel)
+    raise ValueError(f"earth.model: {model!r} is not a model; allowed: {allowed}")
 
 
 @dataclass(frozen=True)

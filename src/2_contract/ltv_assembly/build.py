@@ -16,7 +16,7 @@ from ltv_gnc.optimal_guidance import OptimalGuidance
 from ltv_gnc.reference_phase import ReferencePhase
 from ltv_gnc.retarget import RetargetSchedule, parse_retargets
 from ltv_plant.dynamics import POSITION, QUATERNION, VELOCITY, PlantModel
-from ltv_plant.earth import Earth, LaunchSite, earth_rate_local, make_earth
+from ltv_plant.earth import Earth, EarthModel, LaunchSite, earth_rate_local, make_earth
 from ltv_plant.environment import WindBlock, WindParams
 from ltv_plant.faults import FaultSchedule, parse_faults
 from ltv_plant.flight_sensors.suite import FlightSensorBlock
@@ -144,7 +144,7 @@ def plant_earth(cfg: dict) -> LaunchSite | None:
     """The Earth of the LTV plant (``PlantModel.earth``): None on the flat Earth (uniform gravity, the
     default), else the launch site on the round or WGS-84 Earth.
     """
-    return None if cfg["earth"]["model"] == "flat" else launch_site(cfg)
+    return None if cfg["earth"]["model"] == EarthModel.FLAT else launch_site(cfg)
 
 
 def earth_rate_of(cfg: dict) -> tuple[float, float, float]:

@@ -8,6 +8,7 @@
 """
 from __future__ import annotations
 
+from ltv_gnc.guidance import GuidanceKind
 from ltv_gnc.planner import Plan, plan_mission
 
 from .build import build
@@ -45,11 +46,11 @@ def diverts(cfg: dict) -> list:
     if not system.retargets:
         return []
     guidance = planned_guidance(system)
-    if guidance.mission.guidance != "capability":  # the verdicts are the capability and optimal guidances'
+    if guidance.mission.guidance != GuidanceKind.CAPABILITY:  # the verdicts are the capability and optimal guidances'
         from dataclasses import replace
 
-        guidance = Guidance(guidance.model, replace(guidance.mission, guidance="capability"), guidance.gains,
-                            guidance.period_s)
+        capability = replace(guidance.mission, guidance=GuidanceKind.CAPABILITY.value)
+        guidance = Guidance(guidance.model, capability, guidance.gains, guidance.period_s)
     trace: list = []
     ic, run = cfg["initial"], cfg["run"]
     p = plan_mission(guidance, ic["position_m"], ic["velocity_mps"], run["timeout_s"], run["crash_speed_mps"],
@@ -63,7 +64,7 @@ def gated(cfg: dict) -> bool:
     ``shaped`` missions are planned too (the planner runs the scenario's own guidance) but fly whatever the
     verdict: they reproduce the paper and its failures on purpose.
     """
-    return cfg["mission"].get("guidance") in ("capability", "optimal")
+    return cfg["mission"].get("guidance") in (GuidanceKind.CAPABILITY, GuidanceKind.OPTIMAL)
 
 
 def check(cfg: dict, force: bool = False) -> Plan:

@@ -16,8 +16,10 @@ from typing import Any
 
 import yaml
 
+from ltv_gnc.guidance_types import GuidanceKind
 from ltv_msgs_py import rates as default_rates
 from ltv_plant import wgs84 as _wgs84
+from ltv_plant.earth import EarthModel
 
 from . import flight_sensors as _flight_sensors
 from .fields import P2, V3, B, F, Field, Int, S
@@ -132,7 +134,7 @@ SCHEMA: dict[str, dict[str, Field]] = {
         "position_reference_speed_mps": F(0.5, 0.01, 10.0, "m/s", "top speed of the x reference to x_d"),
         "position_reference_accel_mps2": F(0.05, 0.001, 10.0, "m/s^2", "acceleration limit of the x reference"),
         "settle_speed_mps": F(0.05, 0.001, 5.0, "m/s", "|V_x| below which the descent starts after the stop"),
-        "guidance": S("capability", ("capability", "shaped", "paper", "optimal"),
+        "guidance": S(GuidanceKind.CAPABILITY.value, tuple(k.value for k in GuidanceKind),
                       "shaped: V_yd ramps at vertical_reference_accel_mps2 (0: raw steps); capability: ramps and "
                       "phase changes planned from what the vehicle can do at the GNC's mass estimate, checked by "
                       "the planner before flying (ltv plan); paper: the law as printed, raw V_yd steps, braking "
@@ -235,9 +237,10 @@ SCHEMA: dict[str, dict[str, Field]] = {
         "record_every": Int(1, 1, 1000, "keep every n-th tick in the time history"),
     },
     "earth": {
-        "model": S("flat", ("flat", "round", "wgs84"), "flat: uniform gravity, not rotating (the LTV plant's, the "
-                   "default); round: a sphere of radius_m, inverse-square gravity; wgs84: the WGS-84 ellipsoid with "
-                   "J2 gravity. The LTV flies any in the launch frame of the site (docs/model.md, section 8)"),
+        "model": S(EarthModel.FLAT.value, tuple(m.value for m in EarthModel),
+                   "flat: uniform gravity, not rotating (the LTV plant's, the default); round: a sphere of "
+                   "radius_m, inverse-square gravity; wgs84: the WGS-84 ellipsoid with J2 gravity. The LTV flies "
+                   "any in the launch frame of the site (docs/model.md, section 8)"),
         "radius_m": F(_wgs84.MEAN_RADIUS_M, 1.0, 1e9, "m",
                       "round: the sphere's radius (default the WGS-84 mean radius)"),
         "rotating": B(True, "round, wgs84: the Earth turns at rotation_radps about its axis (flat: never)"),

@@ -42,6 +42,7 @@ import numpy as np
 
 from ltv_assembly.build import System, build
 from ltv_assembly.wiring import initial_controls
+from ltv_gnc.guidance import GuidanceKind
 from ltv_gnc.reference_phase import descent_start_of
 from ltv_plant.dynamics import X, Y, Z
 from ltv_plant.jit import chunk_bounds, member_threads, run_on_threads, using_member_threads
@@ -273,7 +274,7 @@ def one_by_one(system: System) -> bool:
     or the optimal guidance (each member solves its own descents in Python: ltv_gnc.optimal_guidance), or
     the flight sensors (their blocks and the navigation filter are scalar numpy code).
     """
-    return (bool(system.faults) or bool(system.retargets) or system.mission.guidance == "optimal"
+    return (bool(system.faults) or bool(system.retargets) or system.mission.guidance == GuidanceKind.OPTIMAL
             or system.flight_sensors is not None)
 
 
