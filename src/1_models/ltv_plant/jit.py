@@ -274,7 +274,7 @@ def kernel(fn=None, *, inline: bool = False):
 MEMBER_THREADS_ENV = "LTV_MEMBER_THREADS"
 MIN_MEMBERS_PER_THREAD = 64
 """Below this many members per thread a batch kernel runs on the calling thread alone: handing a
-chunk to another thread costs some tens of microseconds, a member about 2 us."""
+chunk to another thread has a fixed cost that a smaller chunk does not repay."""
 
 _member_threads: list[int] = []  # set by set_member_threads(); else the environment or the CPU count
 _member_threads_here = threading.local()  # .stack: using_member_threads() in this thread
