@@ -142,3 +142,70 @@ def test_the_import_check_fails_on_a_planted_missing_module(tmp_path):
     (pkg / "user.py").write_text("def f():\n    from .gone import y\n    from .real import X\n    from tool_pkg import real\n")
     bad = unresolved_imports(tmp_path / "src")
     assert len(bad) == 1 and "tool_pkg.gone" in bad[0]
+
+
+# -- module size and the architecture page's module table ---------------------------------------------
+MAX_MODULE_LINES = 800
+DOCUMENTED_LAYERS = ("3_nodes", "5_tools")  # each of their modules has a row (its one role) in the table
+
+
+def long_modules(src: Path, limit: int = MAX_MODULE_LINES) -> list[str]:
+    """The modules of ``src`` longer than ``limit`` lines, with their length."""
+    out = []
+    for path in sorted(src.rglob("*.py")):
+        n = len(path.read_text().splitlines())
+        if n > limit:
+            out.append(f"{path.relative_to(src)}: {n} lines")
+    return out
+
+
+def documented_modules(text: str) -> set[str]:
+    """The dotted module names of the table rows of docs/architecture.md (``| layer | `a.b`, `.c` | role |``).
+
+    A name starting with a dot is a sibling of the full name before it in the same cell.
+    """
+    names = set()
+    for line in text.splitlines():
+        cells = line.split("|")
+        if len(cells) < 4 or not cells[1].strip().isdigit():
+            continue
+        last = None
+        for name in re.findall(r"`([\w.*]+)`", cells[2]):
+            if name.startswith(".") and last:
+                name = last.rsplit(".", 1)[0] + name
+            names.add(name)
+            last = name
+    return names
+
+
+def undocumented_modules(src: Path, text: str) -> list[str]:
+    """The modules of the documented layers that have no row of their own (nor a ``pkg.*`` row)."""
+    names = documented_modules(text)
+    missing = []
+    for folder in DOCUMENTED_LAYERS:
+        for path in sorted((src / folder).rglob("*.py")):
+            if path.name == "__init__.py":
+                continue
+            dotted = ".".join(path.relative_to(src / folder).with_suffix("").parts)
+            parents = [dotted.rsplit(".", k)[0] + ".*" for k in range(1, dotted.count(".") + 1)]
+            if dotted not in names and not any(p in names for p in parents):
+                missing.append(dotted)
+    return missing
+
+
+def test_no_module_of_src_is_longer_than_800_lines():
+    assert long_modules(SRC) == []
+
+
+def test_every_module_of_the_nodes_and_tools_layers_has_its_role_in_docs_architecture():
+    assert undocumented_modules(SRC, (ROOT / "docs" / "architecture.md").read_text()) == []
+
+
+def test_the_size_and_table_checks_fail_on_planted_cases(tmp_path):
+    (tmp_path / "3_nodes" / "pkg").mkdir(parents=True)
+    (tmp_path / "3_nodes" / "pkg" / "big.py").write_text("x = 1\n" * (MAX_MODULE_LINES + 1))
+    (tmp_path / "3_nodes" / "pkg" / "small.py").write_text("x = 1\n")
+    (tmp_path / "5_tools").mkdir()
+    assert long_modules(tmp_path) == [f"3_nodes/pkg/big.py: {MAX_MODULE_LINES + 1} lines"]
+    assert undocumented_modules(tmp_path, "| 3 | `pkg.big` | a role |\n") == ["pkg.small"]
+    assert undocumented_modules(tmp_path, "| 3 | `pkg.big`, `.small` | roles |\n") == []
