@@ -34,6 +34,8 @@ def refused(p: subprocess.CompletedProcess, out: Path | None = None, code: int =
 @pytest.mark.parametrize("text, key, line, first", [
     ("mission:\n  altitude_m: 20\n  speed_mps: 5\n  altitude_m: 30\n", "altitude_m", 4, 2),
     ("run:\n  seed: 1\nmission:\n  speed_mps: 5\nrun:\n  seed: 2\n", "run", 5, 1),
+    ("mission: {speed_mps: 3, speed_mps: 4}\n", "speed_mps", 1, 1),  # twice on one line
+    ("faults:\n  - {kind: gust, duration_s: 1,\n     duration_s: 2}\n", "duration_s", 3, 2),
 ])
 def test_a_key_given_twice_in_a_scenario_is_refused_naming_it_and_its_line(tmp_path, text, key, line, first):
     scenario = tmp_path / "twice.yaml"
@@ -84,6 +86,8 @@ def test_a_rate_of_exactly_plant_hz_over_n_is_accepted():
     ("exec ./no/such/gnc", "./no/such/gnc: no such file"),
     ("python no_such_gnc.py", "no_such_gnc.py: no such file"),
     ("'unbalanced", "not a shell command line"),
+    ("exec", "names no program"),
+    ("FOO=1 > /dev/null", "names no program"),
 ])
 def test_a_gnc_command_that_cannot_start_is_refused_before_the_run(tmp_path, cmd, named):
     out = tmp_path / "run"

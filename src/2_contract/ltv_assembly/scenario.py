@@ -91,13 +91,15 @@ class _BoundedLoader(yaml.SafeLoader):
                 if key_node.tag == "tag:yaml.org,2002:merge":
                     continue  # '<<: *anchor' merges are YAML's own overriding
                 key = self.construct_object(key_node, deep=True)
+                here = key_node.start_mark.line + 1
                 try:
-                    line = first.setdefault(key, key_node.start_mark.line + 1)
+                    seen = key in first
                 except TypeError:
                     continue  # an unhashable key: YAML's own error follows
-                if line != key_node.start_mark.line + 1:
-                    raise ScenarioError(f"line {key_node.start_mark.line + 1}: duplicate key '{_key_text(key)}' "
-                                        f"(first given at line {line}); a key may appear once in a mapping")
+                if seen:  # on another line, or twice on one line ({a: 1, a: 2})
+                    raise ScenarioError(f"line {here}: duplicate key '{_key_text(key)}' "
+                                        f"(first given at line {first[key]}); a key may appear once in a mapping")
+                first[key] = here
         return super().construct_mapping(node, deep=deep)
 
 

@@ -69,8 +69,10 @@ def gnc_command_problem(line: str, cwd: str | Path | None = None) -> str | None:
     except ValueError as exc:
         return f"not a shell command line: {exc}"
     where = Path(cwd or os.getcwd())
+    named = False  # a program word found in some simple command
     for words in _simple_commands(tokens):
         prog, args = _program(words)
+        named = named or prog is not None
         if prog is None or any(c in prog for c in "$`*?[~"):
             continue  # expanded by the shell: judged when it runs
         if prog in BUILTINS:
@@ -88,6 +90,8 @@ def gnc_command_problem(line: str, cwd: str | Path | None = None) -> str | None:
         script = _python_script(args) if PYTHON.match(Path(prog).name) else None
         if script is not None and not any(c in script for c in "$`*?[~") and not (where / script).is_file():
             return f"{script}: no such file (the script {Path(prog).name} would run)"
+    if not named:
+        return "names no program to run (only assignments, redirections or wrappers such as exec)"
     return None
 
 
