@@ -29,7 +29,7 @@ from pathlib import Path
 
 import yaml
 
-from ltv_assembly.names import RunMode
+from ltv_assembly.names import GncSource, RunMode
 from ltv_assembly.scenario import ScenarioError
 from ltv_msgs_py import contract
 
@@ -229,7 +229,7 @@ class Monitor:
         rclpy.shutdown(context=self.context)
 
 
-def run_graph(cfg: dict, run_dir: Path, seed: int, mode: RunMode = RunMode.LOCKSTEP, gnc: str = "builtin",
+def run_graph(cfg: dict, run_dir: Path, seed: int, mode: RunMode = RunMode.LOCKSTEP, gnc: GncSource = GncSource.BUILTIN,
               gnc_cmd: str | None = None, disperse: bool = False, gnc_timeout_s: float = 5.0,
               gnc_wait_s: float = 60.0, progress=None, domain: int | None = None,
               extra_params: dict | None = None, extra_nodes: dict | None = None,
@@ -259,19 +259,20 @@ def run_graph(cfg: dict, run_dir: Path, seed: int, mode: RunMode = RunMode.LOCKS
     env = ros_environment(lease.domain)
     env["LTV_SCENARIO"] = str(scenario_path)
     env["LTV_RUN_DIR"] = str(run_dir)
+    own_gnc = gnc != GncSource.BUILTIN or bool(gnc_cmd)  # a GNC of the user's own, started by us or not
     params = {"scenario": str(scenario_path), "seed": seed, "disperse": disperse, "mode": mode,
-              "run_dir": str(run_dir), "gnc": "builtin" if gnc == "builtin" and not gnc_cmd else "external",
+              "run_dir": str(run_dir), "gnc": (GncSource.EXTERNAL if own_gnc else GncSource.BUILTIN).value,
               # no node depends on /clock (they run on their inputs' stamps), so a foreign /clock
               # cannot stall or kill one; LTV_SIM_TIME=1 brings rclpy's time source back
               "use_sim_time": mode == RunMode.LOCKSTEP and os.environ.get("LTV_SIM_TIME", "0") == "1",
               "allow_foreign": bool(allow_foreign)}
     plant_params = {"gnc_timeout_s": gnc_timeout_s,
-                    "startup_timeout_s": gnc_wait_s if gnc != "builtin" or gnc_cmd else 120.0}
+                    "startup_timeout_s": gnc_wait_s if own_gnc else 120.0}
     if extras:  # observers announce themselves on /ltv/sync/ready; the plant waits for them
         params["observers"] = ",".join(extras)
     plant_params.update(extra_params or {})
     result = GraphResult(run_dir, lease.domain)
-    env_line = write_gnc_env(run_dir, env) if gnc != "builtin" or gnc_cmd else None  # only a GNC of its own needs it
+    env_line = write_gnc_env(run_dir, env) if own_gnc else None  # only a GNC of its own needs it
     procs: dict[str, subprocess.Popen] = {}
     handles = []
 
@@ -290,7 +291,7 @@ def run_graph(cfg: dict, run_dir: Path, seed: int, mode: RunMode = RunMode.LOCKS
 
     t0 = time.perf_counter()
     order = ["recorder", "sensors", "rcs"]
-    if gnc == "builtin" and not gnc_cmd:
+    if not own_gnc:
         order.append("gnc")
     try:
         for name, spec in extras.items():  # observers first: they have discovered the graph when it starts
@@ -305,7 +306,7 @@ def run_graph(cfg: dict, run_dir: Path, seed: int, mode: RunMode = RunMode.LOCKS
         fd = os.open(pids, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o600)
         with os.fdopen(fd, "w") as fh:
             fh.write(json.dumps({n: p.pid for n, p in procs.items()}, indent=1))
-        if gnc == "external" and not gnc_cmd:  # always, even with --quiet: the user needs it to start a GNC
+        if gnc == GncSource.EXTERNAL and not gnc_cmd:  # always, even with --quiet: the user needs it to start a GNC
             print(f"waiting up to {gnc_wait_s:g} s for an external GNC on {contract.TOPIC['command'].name} "
                   f"(ROS_DOMAIN_ID={lease.domain}, see docs/interface.md); in the GNC's shell:\n"
                   f"{env_line}\n(or: source {run_dir / GNC_ENV_FILE})", file=sys.stderr, flush=True)

@@ -54,7 +54,7 @@ __all__ = ["CampaignResult", "FlightResult", "ScenarioError", "campaign", "fly",
            "Engine", "FLIGHT_ENGINES", "RunMode", "ExitCode"]
 
 FLIGHT_OPTIONS = {
-    "gnc": "builtin",  # 'builtin' or 'external' (wait for a GNC started by someone else)
+    "gnc": GncSource.BUILTIN.value,  # 'builtin' or 'external' (wait for a GNC started by someone else)
     "gnc_timeout_s": 5.0,  # watchdog: failsafe after this many seconds without GNC commands
     "gnc_wait_s": 60.0,  # how long the plant waits for an external GNC to appear
     "progress": False,  # True: progress line on stderr; or an engine progress callback

@@ -23,7 +23,7 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from ltv_assembly.names import CAMPAIGN_ENGINES, Engine, RunMode
+from ltv_assembly.names import CAMPAIGN_ENGINES, Engine, GncSource, RunMode
 from ltv_assembly.scenario import ScenarioError
 from ltv_plant.jit import MEMBER_THREADS_ENV
 
@@ -201,7 +201,7 @@ def fly_member_ros(cfg: dict, campaign_seed: int, member: int, run_dir: Path, pr
 
     seed = member_seed(campaign_seed, member)
     graph = run_graph(cfg, run_dir, seed, disperse=True, progress=progress)
-    summary = summarise_graph(cfg, seed, graph, RunMode.LOCKSTEP, "builtin", True)
+    summary = summarise_graph(cfg, seed, graph, RunMode.LOCKSTEP, GncSource.BUILTIN, True)
     summary["campaign"] = {"seed": campaign_seed, "member": member, "seed_rule": SEED_RULE}
     write_atomic(run_dir / "summary.json", json.dumps(summary, indent=2, default=str) + "\n")
     return _row_from_summary(summary, member), summary

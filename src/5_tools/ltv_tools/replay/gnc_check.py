@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
 
-from ltv_assembly.names import SensorModel
+from ltv_assembly.names import GncSource, SensorModel
 from ltv_gnc.gnc import TRUTH_FED
 from ltv_msgs_py import contract
 from ltv_tools.recordings import COMMAND_CHANNELS, TOPIC_KEY, Recording, RecordingError, decode, run_summary, stamp_ns
@@ -34,7 +34,7 @@ class GncCheckResult:
     tolerance: float = 1e-9
     domain: int = 0
     wall_time_s: float = 0.0
-    gnc: str = "builtin"
+    gnc: str = GncSource.BUILTIN.value
 
     @property
     def ok(self) -> bool:
@@ -117,7 +117,8 @@ def gnc_check(recording: Recording, scenario: str | os.PathLike | None = None, o
     run_scen = tmp / "scenario.yaml"
     dump_scenario(cfg, run_scen)
     dom, lease = replay_domain(domain, False)
-    result = GncCheckResult(tolerance=tolerance, domain=dom, gnc="external" if gnc_cmd else "builtin")
+    source = GncSource.EXTERNAL if gnc_cmd else GncSource.BUILTIN
+    result = GncCheckResult(tolerance=tolerance, domain=dom, gnc=source.value)
     proc = None
     session = None
     logf = open(tmp / "gnc.log", "wb")
@@ -155,7 +156,7 @@ def gnc_check(recording: Recording, scenario: str | os.PathLike | None = None, o
             argv, shell = gnc_cmd, True
         else:
             params = {"scenario": str(run_scen), "seed": seed, "disperse": disperse, "mode": "lockstep",
-                      "run_dir": str(tmp), "gnc": "builtin", "use_sim_time": False}
+                      "run_dir": str(tmp), "gnc": GncSource.BUILTIN.value, "use_sim_time": False}
             argv = [sys.executable, "-m", NODE_MODULES["gnc"], "--ros-args"]
             for k, v in params.items():
                 argv += ["-p", f"{k}:={'true' if v is True else 'false' if v is False else v}"]
