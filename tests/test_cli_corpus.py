@@ -2,7 +2,9 @@
 prints no traceback, never hangs and leaves no folder behind.
 
 Each case runs ``ltv.cli.main`` in this process (so a traceback is an uncaught exception, and
-a hang is caught by an alarm of 5 s), in a fresh working folder, with ``--out`` pointing at a
+a hang is caught by an alarm after 5 s of this process's CPU time, or 120 s on the wall clock for a
+hang that waits without computing: a loaded machine slows an answer, it does not make it a hang),
+in a fresh working folder, with ``--out`` pointing at a
 folder that must not exist afterwards.  A few cases also run the real ``ltv`` executable.
 """
 from __future__ import annotations
@@ -22,7 +24,8 @@ ROOT = Path(__file__).resolve().parents[1]
 CASE1 = ROOT / "scenarios" / "case1.yaml"
 CASE2 = ROOT / "scenarios" / "case2.yaml"
 LTV = ROOT / ".venv" / "bin" / "ltv"
-HANG_S = 5
+HANG_S = 5  # CPU seconds of this process (signal.ITIMER_PROF)
+HANG_WALL_S = 120  # wall-clock seconds: a hang that blocks without computing
 
 LAUGHS = "a: &a ['lol','lol','lol','lol','lol','lol','lol','lol','lol']\n" + "".join(
     f"{c}: &{c} [*{p},*{p},*{p},*{p},*{p},*{p},*{p},*{p},*{p}]\n" for p, c in zip("abcdefgh", "bcdefghi"))
@@ -250,10 +253,13 @@ def _run_cli(argv, cwd: Path, env: dict, monkeypatch) -> tuple[int, str]:
     buf = io.StringIO()
 
     def alarm(signum, frame):  # noqa: ARG001
-        raise _Hang(f"no answer within {HANG_S} s")
+        clock = "CPU" if signum == signal.SIGPROF else "wall-clock"
+        raise _Hang(f"no answer within {HANG_S if signum == signal.SIGPROF else HANG_WALL_S} {clock} s")
 
-    old = signal.signal(signal.SIGALRM, alarm)
-    signal.alarm(HANG_S)
+    old_wall = signal.signal(signal.SIGALRM, alarm)
+    old_cpu = signal.signal(signal.SIGPROF, alarm)
+    signal.setitimer(signal.ITIMER_PROF, HANG_S)
+    signal.alarm(HANG_WALL_S)
     try:
         with contextlib.redirect_stderr(buf), contextlib.redirect_stdout(buf):
             try:
@@ -262,8 +268,22 @@ def _run_cli(argv, cwd: Path, env: dict, monkeypatch) -> tuple[int, str]:
                 code = exc.code
     finally:
         signal.alarm(0)
-        signal.signal(signal.SIGALRM, old)
+        signal.setitimer(signal.ITIMER_PROF, 0)
+        signal.signal(signal.SIGALRM, old_wall)
+        signal.signal(signal.SIGPROF, old_cpu)
     return code, buf.getvalue()
+
+
+def test_the_hang_alarm_catches_a_command_that_computes_forever(tmp_path, monkeypatch):
+    import ltv.cli
+
+    def spin(argv):  # noqa: ARG001
+        while True:
+            pass
+
+    monkeypatch.setattr(ltv.cli, "main", spin)
+    with pytest.raises(_Hang, match="CPU"):
+        _run_cli(["run"], tmp_path, {}, monkeypatch)
 
 
 class _AnyFile(dict):
