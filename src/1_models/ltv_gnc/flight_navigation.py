@@ -102,20 +102,6 @@ class FlightNavigator(Block):
         """The filter at the launch state, no estimate yet."""
         return FlightNavState(self.filter.initial_state(), None)
 
-    def range_sigma_m(self, range_m: float) -> float:
-        """The altimeter's one sigma at a range (sigma + fraction * range).
-
-        Parameters
-        ----------
-        range_m : float
-            The reading [m].
-
-        Returns
-        -------
-        float
-        """
-        return self.spec.altimeter.range_sigma_m(range_m)
-
     def step(self, t, state: FlightNavState, inputs, rng=None) -> tuple[FlightNavState, NavEstimate]:
         """Run the filter over the samples of a GNC period.
 
@@ -140,7 +126,7 @@ class FlightNavigator(Block):
             range_m, sigma = None, 0.0
             alt = sample.altimeter
             if alt is not None and alt.valid:
-                range_m, sigma = alt.range_m, self.range_sigma_m(alt.range_m)
+                range_m, sigma = alt.range_m, self.spec.altimeter.range_sigma_m(alt.range_m)
             nav, estimate = self.filter.step(sample.time_s, nav, EskfInputs(
                 sample.imu.angular_rate_radps, sample.imu.specific_force_mps2, sample.gnss, range_m, sigma))
         if estimate is None:
