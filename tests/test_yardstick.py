@@ -154,3 +154,46 @@ def test_the_ros_graph_gives_the_in_process_figures(tmp_path, case1):
     assert main(["run", str(CASE1), "--engine", "ros", "--out", str(out), "--quiet"]) == 0
     ros = json.loads((out / "summary.json").read_text())
     assert {k: ros[k] for k in KEYS} == {k: s[k] for k in KEYS}
+
+
+
+SOLVE_PICKLED = """
+import pickle, sys
+from ltv_gnc.yardstick import descent_yardstick
+sys.stdout.buffer.write(pickle.dumps(descent_yardstick(*pickle.loads(sys.stdin.buffer.read()))))
+"""
+
+
+def test_the_optimum_has_the_same_bits_in_a_fresh_process_after_other_solves_and_in_a_forked_worker(case1):
+    """The yardstick is a pure function of the start state: solved first thing in a new interpreter (one
+    BLAS thread), in this process after other descents re-solved its cached problems, and in a worker
+    forked from it (as a campaign's), the optimum, its final time and its nodes are the same bits.
+    """
+    import multiprocessing
+    import os
+    import pickle
+    import subprocess
+    import sys
+
+    from ltv_gnc.yardstick import descent_yardstick
+
+    _cfg, system, result, _s = case1
+    model, reserve, target = system.plant.model, system.mission.propellant_reserve_kg, tuple(system.mission.target)
+    args = (model, reserve, result.descent_start, target, None)
+    env = {**os.environ, "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
+    fresh = pickle.loads(subprocess.run([sys.executable, "-c", SOLVE_PICKLED], input=pickle.dumps(args),
+                                        capture_output=True, check=True, env=env).stdout)
+    # other descents through the same cached problems first: another start, another reserve, a far target
+    other = np.array(result.descent_start, dtype=float)
+    other[1:4] += (40.0, 60.0, -25.0)
+    for a in ((model, reserve, other, target, None), (model, reserve + 3.0, *args[2:]),
+              (model, reserve, other, (target[0] + 500.0, target[1]), None)):
+        descent_yardstick(*a)
+    here = descent_yardstick(*args)
+    with multiprocessing.get_context("fork").Pool(1) as pool:
+        forked = pool.apply(descent_yardstick, args)
+    assert fresh["optimal_descent_propellant_kg"] is not None and fresh["descent_yardstick"]["trajectory"]["t_s"]
+    for got in (here, forked):
+        assert got["optimal_descent_propellant_kg"].hex() == fresh["optimal_descent_propellant_kg"].hex()
+        assert got["descent_yardstick"]["tf_s"].hex() == fresh["descent_yardstick"]["tf_s"].hex()
+        assert got["descent_yardstick"] == fresh["descent_yardstick"]

@@ -12,6 +12,12 @@ margin; the pointing cone, the glide slope and the speed bound of
 :class:`ltv_gnc.optimal.DescentLimits`; the mission's propellant reserve).  A flight may use less than
 this optimum (ratio below 1) by leaving those bounds (a throttle in the margin, a steeper or faster
 descent); drag, which the optimum neglects, costs a GNC a few percent.
+
+The optimum is a pure function of the start state and the limits: the same bits in any process, after
+any other solves, in a forked campaign worker.  Two GNCs flying the same member share the start
+instant but not always the start state: with sensor noise a GNC may enter its own descent a tick
+before the reference phase does, and from that tick its commands are its own (the ``optimal``
+guidance's solve against ``capability``'s descent), so their optima then differ a little (up to 1e-5 of it).
 """
 from __future__ import annotations
 
