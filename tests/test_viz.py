@@ -45,6 +45,11 @@ def flight(tmp_path_factory):
                "--rerun", base / "live.rrd", check=False)
     assert live.returncode in (0, 1), live.stderr  # 1: timeout, the flight is cut at 10 s on purpose
     assert "rerun recording:" in live.stdout, live.stdout + live.stderr
+    summary = json.loads((run / "summary.json").read_text())
+    if summary["status"] != "timeout":  # the flight is cut by its timeout, not ended by a failure
+        logs = "".join(f"\n--- {f.name}\n" + f.read_text()[-3000:] for f in sorted((run / "logs").glob("*")))
+        raise AssertionError(f"status {summary['status']}: {summary.get('failed_node')} {summary.get('failure')} "
+                             f"end_reason {summary.get('end_reason')}\n{live.stdout}\n{live.stderr}{logs}")
     replay = ltv("replay", run / "run.mcap", "--rerun", base / "replay.rrd")
     return {"base": base, "run": run, "live": base / "live.rrd", "replay": base / "replay.rrd",
             "replay_out": replay.stdout}

@@ -96,13 +96,34 @@ def lock_dir() -> Path:
     return path
 
 
+RELEASE_STAMP_FORMAT = "{:020.6f}"
+"""The release time (Unix seconds) a lease writes into its lock file: fixed width, one write, no truncation,
+so a reader never sees half of it."""
+
+
+def released_at(path: Path) -> float:
+    """When the lease of a lock file was last released (0 for a domain never leased or an unreadable file)."""
+    try:
+        return float(path.read_text() or 0.0)
+    except (OSError, ValueError):
+        return 0.0
+
+
 class DomainLease:
-    """An exclusive ROS_DOMAIN_ID for this run, held by a file lock (released when the run ends)."""
+    """An exclusive ROS_DOMAIN_ID for this run, held by a file lock (released when the run ends).
+
+    Of the free domains the one released longest ago is taken (never leased first, ties in random
+    order): a process the last run on a domain did not start or stop (a GNC started by hand, which
+    leaves within contract.END_GRACE_S of the end of run) may still be on it for a moment after the
+    release, and the next run there would see its publishers as an intrusion.  A domain released a
+    moment ago is taken only when every other one is held.
+    """
 
     def __init__(self, preferred: int | None = None):
         folder = lock_dir()
         ids = list(range(*DOMAIN_RANGE))
         random.Random(os.getpid() ^ time.time_ns()).shuffle(ids)
+        ids.sort(key=lambda d: released_at(folder / f"{d}.lock"))
         if preferred is not None:
             ids.insert(0, preferred)
         errors = []
@@ -112,7 +133,7 @@ class DomainLease:
             except OSError as exc:
                 errors.append(f"{domain}.lock: {exc.strerror}")
                 continue
-            fh = os.fdopen(fd, "w")
+            fh = os.fdopen(fd, "r+")
             try:
                 fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
             except OSError:
@@ -125,7 +146,12 @@ class DomainLease:
                          f"another run of this user (locks in {folder}){detail}")
 
     def release(self) -> None:
+        """Write the release time into the lock file (see the class), then unlock it."""
         try:
+            try:
+                os.pwrite(self._fh.fileno(), RELEASE_STAMP_FORMAT.format(time.time()).encode(), 0)
+            except OSError:
+                pass  # the domain is freed all the same; it only loses its place in the order
             fcntl.flock(self._fh, fcntl.LOCK_UN)
         finally:
             self._fh.close()
@@ -545,3 +571,37 @@ def _stop_all(procs: dict, result: GraphResult, last=()) -> None:
                 _signal(p, signal.SIGKILL)
             p.wait()
             result.exit_codes.setdefault(name, p.returncode)
+    for p in procs.values():  # what a process left behind in its session (a --gnc-cmd's background job)
+        _kill_session(p.pid)
+
+
+def session_members(sid: int) -> list[int]:
+    """The live processes of session ``sid`` (Linux ``/proc/<pid>/stat``: state, field 3, not Z; session,
+    field 6)."""
+    out = []
+    for entry in os.listdir("/proc"):
+        if not entry.isdigit():
+            continue
+        try:
+            with open(f"/proc/{entry}/stat") as fh:
+                fields = fh.read().rsplit(")", 1)[1].split()
+        except (OSError, IndexError):
+            continue
+        if len(fields) > 3 and fields[3] == str(sid) and fields[0] != "Z":
+            out.append(int(entry))
+    return out
+
+
+def _kill_session(sid: int) -> None:
+    """SIGKILL every process left in session ``sid`` (each node is started in a session of its own, whose
+    id is its pid) and wait until none is left, so that nothing started for a run is on its domain after
+    the lease is released.
+    """
+    deadline = time.monotonic() + 5.0
+    while (members := session_members(sid)) and time.monotonic() < deadline:
+        for pid in members:
+            try:
+                os.kill(pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+        time.sleep(0.01)
