@@ -160,3 +160,24 @@ def test_session_members_finds_a_process_of_its_own_session_only():
         child.kill()
         child.wait()
     assert session_members(child.pid) == []
+
+
+def test_a_domain_whose_holder_was_killed_is_taken_after_those_released_before_it_started(private_locks):
+    """The lock of a killed orchestrator is freed by the kernel without a release time: the time it was taken."""
+    before = DomainLease()
+    before.release()
+    child = subprocess.run([sys.executable, "-c", "import os\nfrom ltv_engines.orchestrator import DomainLease\n"
+                            "print(DomainLease().domain, flush=True)\nos._exit(9)"],
+                           capture_output=True, text=True, timeout=60, env=os.environ)
+    killed = int(child.stdout)
+    assert child.returncode == 9 and killed != before.domain
+    order = []
+    held = []
+    try:
+        for _ in range(N_DOMAINS):
+            held.append(DomainLease())
+            order.append(held[-1].domain)
+    finally:
+        for lease in held:
+            lease.release()
+    assert order[-2:] == [before.domain, killed]

@@ -96,13 +96,13 @@ def lock_dir() -> Path:
     return path
 
 
-RELEASE_STAMP_FORMAT = "{:020.6f}"
-"""The release time (Unix seconds) a lease writes into its lock file: fixed width, one write, no truncation,
-so a reader never sees half of it."""
+LEASE_STAMP_FORMAT = "{:020.6f}"
+"""The time (Unix seconds) a lease writes into its lock file when it takes the domain and again when it
+releases it: fixed width, one write, no truncation, so a reader never sees half of it."""
 
 
 def released_at(path: Path) -> float:
-    """When the lease of a lock file was last released (0 for a domain never leased or an unreadable file)."""
+    """When the domain of a lock file was last held (0 for a domain never leased or an unreadable file)."""
     try:
         return float(path.read_text() or 0.0)
     except (OSError, ValueError):
@@ -116,7 +116,9 @@ class DomainLease:
     order): a process the last run on a domain did not start or stop (a GNC started by hand, which
     leaves within contract.END_GRACE_S of the end of run) may still be on it for a moment after the
     release, and the next run there would see its publishers as an intrusion.  A domain released a
-    moment ago is taken only when every other one is held.
+    moment ago is taken only when every other one is held.  The time is written when the domain is
+    taken too: a run whose orchestrator was killed (its lock freed by the kernel, its nodes ending
+    on their death signal) leaves the time it started.
     """
 
     def __init__(self, preferred: int | None = None):
@@ -140,18 +142,22 @@ class DomainLease:
                 fh.close()
                 continue
             self.domain, self._fh = domain, fh
+            self._stamp()
             return
         detail = f" ({errors[0]})" if errors else ""
         raise LeaseError(f"no free ROS_DOMAIN_ID in {DOMAIN_RANGE[0]}..{DOMAIN_RANGE[1] - 1}: every one is held by "
                          f"another run of this user (locks in {folder}){detail}")
 
+    def _stamp(self) -> None:
+        try:
+            os.pwrite(self._fh.fileno(), LEASE_STAMP_FORMAT.format(time.time()).encode(), 0)
+        except OSError:
+            pass  # the domain is leased all the same; it only loses its place in the order
+
     def release(self) -> None:
         """Write the release time into the lock file (see the class), then unlock it."""
         try:
-            try:
-                os.pwrite(self._fh.fileno(), RELEASE_STAMP_FORMAT.format(time.time()).encode(), 0)
-            except OSError:
-                pass  # the domain is freed all the same; it only loses its place in the order
+            self._stamp()
             fcntl.flock(self._fh, fcntl.LOCK_UN)
         finally:
             self._fh.close()
@@ -577,7 +583,8 @@ def _stop_all(procs: dict, result: GraphResult, last=()) -> None:
 
 def session_members(sid: int) -> list[int]:
     """The live processes of session ``sid`` (Linux ``/proc/<pid>/stat``: state, field 3, not Z; session,
-    field 6)."""
+    field 6).
+    """
     out = []
     for entry in os.listdir("/proc"):
         if not entry.isdigit():
