@@ -89,11 +89,12 @@ def test_garbage_from_a_foreign_node_leaves_the_flight_bit_identical(tmp_path, c
     r = _graph_flight(tmp_path, "garbage", allow_foreign=True, LTV_INJECT_EVERY="5")
     s = r.summary
     assert s["status"] == "landed", r.describe()
-    assert s["touchdown"] == clean["touchdown"]  # bit-identical: every float equal
+    # bit-identical: every float equal
+    assert s["touchdown"] == clean["touchdown"], (s["touchdown"], clean["touchdown"], r.describe())
     assert s["landing_error_m"] == clean["landing_error_m"]
     assert s["max_accel_mps2"] == clean["max_accel_mps2"]
-    assert s["failed_node"] is None and set(s["exit_codes"].values()) == {0}, s["exit_codes"]
-    assert s["intrusion"] is None and s["allow_foreign"] is True
+    assert s["failed_node"] is None and set(s["exit_codes"].values()) == {0}, (s["exit_codes"], s["failure"])
+    assert s["intrusion"] is None and s["allow_foreign"] is True, s["intrusion"]
     # the injector is known as a foreign publisher on the topics it used, its messages counted
     names = {(e["node"], e["topic"]) for e in s["foreign_publishers"]}
     assert ("/ltv_injector", "/ltv/gnc/command") in names and ("/ltv/clock" not in {t for _n, t in names})
