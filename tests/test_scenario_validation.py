@@ -13,7 +13,14 @@ from pathlib import Path
 
 import pytest
 
+from ltv.commands.keys import rows as key_rows
+from ltv_assembly.names import SensorModel, ThrottleLag
 from ltv_assembly.scenario import SCHEMA, ScenarioError, defaults, load, validate
+from ltv_gnc.gnc import NavigationMode
+from ltv_gnc.guidance_types import GuidanceKind
+from ltv_plant.earth import EarthModel
+from ltv_plant.environment import TurbulenceIntensity
+from ltv_plant.mission import MissionKind
 
 ROOT = Path(__file__).resolve().parents[1]
 LTV = ROOT / ".venv" / "bin" / "ltv"
@@ -131,6 +138,26 @@ def test_overrides_are_validated_too(tmp_path):
     assert load(good, {"mission": {"altitude_m": 300}})["mission"]["altitude_m"] == 300.0
     with pytest.raises(ScenarioError, match=r"mission\.speed_mps.*out of range"):
         load(good, {"mission": {"speed_mps": 99}})
+
+
+CLOSED_KEYS = [("mission.kind", MissionKind), ("mission.guidance", GuidanceKind),
+               ("actuators.throttle_lag", ThrottleLag), ("environment.turbulence_intensity", TurbulenceIntensity),
+               ("sensors.model", SensorModel), ("navigation.mode", NavigationMode), ("earth.model", EarthModel)]
+
+
+@pytest.mark.parametrize("key, vocabulary", CLOSED_KEYS, ids=[k for k, _ in CLOSED_KEYS])
+def test_a_closed_key_accepts_exactly_the_members_of_its_enum(key, vocabulary):
+    """``ltv keys`` lists the enum's values, each validates to its plain text, anything else is refused."""
+    (row,) = [r for r in key_rows() if r["key"] == key]
+    assert row["choices"] == [m.value for m in vocabulary]
+    assert type(row["default"]) is str and row["default"] in {m.value for m in vocabulary}
+    section, name = key.split(".")
+    for member in vocabulary:
+        distance = {"distance_m": 500.0} if key == "mission.kind" else {}
+        value = validate({section: {name: member.value} | distance}, "s.yaml")[section][name]
+        assert value == member and type(value) is str  # a scenario dumped to YAML or JSON keeps the text
+    with pytest.raises(ScenarioError, match=key.replace(".", r"\.")):
+        validate({section: {name: f"not-a-{name}"}}, "s.yaml")
 
 
 # --------------------------------------------------------------------------- the CLI

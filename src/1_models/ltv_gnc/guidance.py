@@ -139,6 +139,7 @@ from .guidance_types import (  # noqa: F401 -- the vocabulary, re-exported
     GuidanceOutput,
     GuidanceState,
     Mission,
+    MissionKind,
     Phase,
 )
 from .trim import Trim
@@ -162,7 +163,7 @@ def guidance_params(guidance: "Guidance") -> np.ndarray:
         return cached
     ms, gn, model = guidance.mission, guidance.gains, guidance.model
     veh, act = model.vehicle, model.actuators
-    values = (1.0 if ms.kind == "horizontal" else 0.0, ms.speed_mps, ms.altitude_m, ms.distance_m,
+    values = (1.0 if ms.kind == MissionKind.HORIZONTAL else 0.0, ms.speed_mps, ms.altitude_m, ms.distance_m,
               ms.lateral_target_m, ms.braking_altitude_m, ms.braking_speed_mps, ms.vertical_reference_accel_mps2,
               ms.horizontal_reference_accel_mps2, ms.touchdown_altitude_m, ms.position_reference_speed_mps,
               ms.position_reference_accel_mps2, ms.settle_speed_mps, ms.target[0], GuidanceKind(ms.guidance).code,
@@ -217,7 +218,7 @@ def params_for_target(guidance: "Guidance", target) -> np.ndarray:
     if (x, z) not in cache:
         moved = gp.copy()
         moved[GP_TARGET_X], moved[GP_LATERAL] = x, z
-        if guidance.mission.kind == "horizontal":
+        if guidance.mission.kind == MissionKind.HORIZONTAL:
             moved[GP_DISTANCE] = x
         cache[(x, z)] = moved
     return cache[(x, z)]

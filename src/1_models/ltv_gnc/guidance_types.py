@@ -1,6 +1,6 @@
 """The guidance's vocabulary: the flight phases (:class:`Phase`), the kinds of guidance
-(:class:`GuidanceKind`, described in :mod:`ltv_gnc.guidance`), the flight plan (:class:`Mission`),
-the guidance's state and its output.
+(:class:`GuidanceKind`, described in :mod:`ltv_gnc.guidance`), the flight plan (:class:`Mission`, of
+a :class:`~ltv_plant.mission.MissionKind`), the guidance's state and its output.
 
 :mod:`ltv_gnc.guidance` re-exports these names; the kernels of :mod:`ltv_gnc.guidance_kernels` read
 the phase and kind numbers.
@@ -10,6 +10,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from enum import IntEnum, StrEnum
 from typing import NamedTuple
+
+from ltv_plant.mission import MissionKind
 
 from .trim import Trim
 
@@ -50,7 +52,7 @@ KIND_CAPABILITY, KIND_PAPER, KIND_SHAPED = (GuidanceKind(k).code for k in ("capa
 class Mission:
     """The scenario's flight plan (section 5.2)."""
 
-    kind: str = "vertical"  # 'vertical' (scenario 1) or 'horizontal' (scenario 2)
+    kind: MissionKind = MissionKind.VERTICAL  # scenario 1, or HORIZONTAL: scenario 2
     speed_mps: float = 10.0  # V
     altitude_m: float = 400.0  # y_d
     distance_m: float = 0.0  # x_d (horizontal only)
@@ -72,7 +74,7 @@ class Mission:
     @property
     def target(self) -> tuple[float, float]:
         """Landing target (x, z) in the local frame."""
-        x = self.distance_m if self.kind == "horizontal" else 0.0
+        x = self.distance_m if self.kind == MissionKind.HORIZONTAL else 0.0
         return x, self.lateral_target_m
 
 

@@ -99,6 +99,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from enum import StrEnum
 from typing import Any, NamedTuple, Sequence
 
 import numpy as np
@@ -148,7 +149,15 @@ FOOT_M = 0.3048
 KNOT_MPS = 1852.0 / 3600.0
 """One knot in metres per second (exact)."""
 
-W20_KNOTS = {"light": 15.0, "moderate": 30.0, "severe": 45.0}
+class TurbulenceIntensity(StrEnum):
+    """The MIL-F-8785C turbulence intensities a scenario's ``environment.turbulence_intensity`` names."""
+
+    LIGHT = "light"
+    MODERATE = "moderate"
+    SEVERE = "severe"
+
+
+W20_KNOTS = {TurbulenceIntensity.LIGHT: 15.0, TurbulenceIntensity.MODERATE: 30.0, TurbulenceIntensity.SEVERE: 45.0}
 """MIL-F-8785C wind speed at 20 ft, by turbulence intensity [kt]."""
 
 LOW_ALTITUDE_CEILING_FT = 1000.0
@@ -167,7 +176,7 @@ class WindParams:
     turbulence_enabled:
         Add Dryden turbulence inside ``turbulence_layer_m``.
     turbulence_intensity:
-        'light', 'moderate' or 'severe': W20 = 15 / 30 / 45 kt (MIL-F-8785C).
+        A :class:`TurbulenceIntensity`, light, moderate or severe: W20 = 15 / 30 / 45 kt (MIL-F-8785C).
     turbulence_layer_m:
         (bottom, top) altitude of the turbulence layer [m], inclusive; the paper
         uses 200-250 m.
@@ -185,7 +194,7 @@ class WindParams:
 
     uniform_mps: tuple[float, float, float] = (0.0, 0.0, 0.0)
     turbulence_enabled: bool = False
-    turbulence_intensity: str = "light"
+    turbulence_intensity: TurbulenceIntensity = TurbulenceIntensity.LIGHT
     turbulence_layer_m: tuple[float, float] = (200.0, 250.0)
     airspeed_floor_mps: float = 5.0
     min_altitude_m: float = 10.0 * FOOT_M
@@ -195,7 +204,7 @@ class WindParams:
         if len(self.uniform_mps) != 3:
             raise ValueError("uniform_mps must have three components (local x, y, z)")
         if self.turbulence_intensity not in W20_KNOTS:
-            raise ValueError(f"turbulence_intensity must be one of {sorted(W20_KNOTS)}")
+            raise ValueError(f"turbulence_intensity must be one of {[i.value for i in TurbulenceIntensity]}")
         bottom, top = self.turbulence_layer_m
         if not bottom <= top:
             raise ValueError("turbulence_layer_m must be (bottom, top) with bottom <= top")

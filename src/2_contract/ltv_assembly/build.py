@@ -26,7 +26,7 @@ from ltv_plant.vehicle import ActuatorParams, VehicleParams
 from ltv_rcs.pwpf import PwpfModulator, PwpfParams
 
 from .flight_sensors import flight_sensor_spec
-from .names import SensorModel
+from .names import SensorModel, ThrottleLag
 
 STREAMS = ("dispersion", "sensors", "wind", "faults", "fault_draw", "imu", "gnss", "altimeter", "alignment")
 """Independent random streams of a run, spawned in this order from the run's seed (``SeedSequence.spawn``
@@ -121,7 +121,7 @@ def actuator_params(cfg: dict) -> ActuatorParams:
         tau_throttle_s=a["tau_throttle_s"], tau_gimbal_n_s=a["tau_gimbal_n_s"], tau_gimbal_m_s=a["tau_gimbal_m_s"],
         tau_roll_s=a["tau_roll_s"], gimbal_max_rad=math.radians(a["gimbal_max_deg"]),
         gimbal_rate_max_radps=math.radians(a["gimbal_rate_max_degps"]),
-        throttle_lag_unclipped=a["throttle_lag"] == "unclipped")
+        throttle_lag_unclipped=a["throttle_lag"] == ThrottleLag.UNCLIPPED)
 
 
 def earth_of(cfg: dict) -> Earth:

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from enum import StrEnum
 from typing import Any
 
 
@@ -51,3 +52,23 @@ def B(default, doc=""):
 
 def S(default, choices=None, doc=""):
     return Field(default, "str", choices=choices, doc=doc)
+
+
+def Choice(vocabulary: type[StrEnum], default: StrEnum, doc: str = "") -> Field:
+    """A string key that takes one of the members of an enum.
+
+    Parameters
+    ----------
+    vocabulary : type[StrEnum]
+        The closed set; its members' values, in their order, are the allowed values.
+    default : StrEnum
+        The member a scenario that omits the key gets.
+    doc : str
+        The key's meaning.
+
+    Returns
+    -------
+    Field
+        A ``str`` field holding plain strings (a scenario, its YAML and its JSON keep the text).
+    """
+    return S(vocabulary(default).value, tuple(m.value for m in vocabulary), doc)

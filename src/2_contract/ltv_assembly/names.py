@@ -1,4 +1,5 @@
-"""The closed sets that several layers name: engines, run modes, GNC sources, sensor models, exit codes.
+"""The closed sets that several layers name: engines, run modes, GNC sources, sensor models, throttle
+lags, exit codes.
 
 Each is an enum whose members are also plain values (:class:`enum.StrEnum`,
 :class:`enum.IntEnum`), so a scenario, a command line or a ``summary.json`` that
@@ -54,6 +55,16 @@ class SensorModel(StrEnum):
     FLIGHT = "flight"
     """Also the IMU, GNSS and altimeter of the ``imu``, ``gnss`` and ``altimeter`` sections, on their own
     topics; the built-in GNC navigates on them."""
+
+
+class ThrottleLag(StrEnum):
+    """What the throttle's first-order lag acts on (a scenario's ``actuators.throttle_lag``)."""
+
+    CLIPPED = "clipped"
+    """The throttle command limited to [0, 1] before the lag (a real actuator)."""
+    UNCLIPPED = "unclipped"
+    """The raw u_T, only the lag's output limited (the paper's reproduction; the in-process and batch
+    engines only: the contract bounds ``throttle_cmd``)."""
 
 
 class ExitCode(IntEnum):

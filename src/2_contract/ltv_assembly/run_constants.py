@@ -11,6 +11,7 @@ import math
 
 from ltv_msgs_py.contract import CONSTANTS
 from ltv_plant.constants import G0
+from ltv_plant.mission import MissionKind
 
 from .build import mission, nominal_model
 
@@ -29,7 +30,7 @@ def constants_values(cfg: dict, realtime: bool, gnc_timeout_s: float) -> tuple[f
         "plant_hz": r["plant_hz"], "sensors_hz": r["sensors_hz"], "gnc_hz": r["gnc_hz"], "rcs_hz": r["rcs_hz"],
         "faults_published": 1.0 if cfg.get("faults") else 0.0,
         "target_published": 1.0 if cfg["mission"].get("retarget") else 0.0,
-        "horizontal": 1.0 if ms.kind == "horizontal" else 0.0, "speed_mps": ms.speed_mps,
+        "horizontal": 1.0 if ms.kind == MissionKind.HORIZONTAL else 0.0, "speed_mps": ms.speed_mps,
         "altitude_m": ms.altitude_m, "distance_m": ms.distance_m, "lateral_target_m": ms.lateral_target_m,
         "target_x_m": target_x, "target_z_m": target_z, "braking_altitude_m": ms.braking_altitude_m,
         "braking_speed_mps": ms.braking_speed_mps, "touchdown_arm_altitude_m": run["touchdown_arm_altitude_m"],

@@ -16,14 +16,17 @@ from typing import Any
 
 import yaml
 
+from ltv_gnc.gnc import NavigationMode
 from ltv_gnc.guidance_types import GuidanceKind
 from ltv_msgs_py import rates as default_rates
 from ltv_plant import wgs84 as _wgs84
 from ltv_plant.earth import EarthModel
+from ltv_plant.environment import TurbulenceIntensity
+from ltv_plant.mission import MissionKind
 
 from . import flight_sensors as _flight_sensors
-from .fields import P2, V3, B, F, Field, Int, S
-from .names import SensorModel
+from .fields import P2, V3, B, Choice, F, Field, Int, S
+from .names import SensorModel, ThrottleLag
 
 
 class ScenarioError(ValueError):
@@ -121,7 +124,7 @@ def safe_yaml(text: str, what: str):
 
 SCHEMA: dict[str, dict[str, Field]] = {
     "mission": {
-        "kind": S("vertical", ("vertical", "horizontal"), "scenario 1 (vertical) or 2 (horizontal flight)"),
+        "kind": Choice(MissionKind, MissionKind.VERTICAL, "scenario 1 (vertical) or 2 (horizontal flight)"),
         "speed_mps": F(10.0, 0.5, 40.0, "m/s", "V, the module of the velocity in every phase (5.2)"),
         "altitude_m": F(400.0, 5.0, 5000.0, "m", "y_d"),
         "distance_m": F(0.0, 0.0, 10000.0, "m", "x_d (horizontal scenario)"),
@@ -136,12 +139,12 @@ SCHEMA: dict[str, dict[str, Field]] = {
         "position_reference_speed_mps": F(0.5, 0.01, 10.0, "m/s", "top speed of the x reference to x_d"),
         "position_reference_accel_mps2": F(0.05, 0.001, 10.0, "m/s^2", "acceleration limit of the x reference"),
         "settle_speed_mps": F(0.05, 0.001, 5.0, "m/s", "|V_x| below which the descent starts after the stop"),
-        "guidance": S(GuidanceKind.CAPABILITY.value, tuple(k.value for k in GuidanceKind),
-                      "shaped: V_yd ramps at vertical_reference_accel_mps2 (0: raw steps); capability: ramps and "
-                      "phase changes planned from what the vehicle can do at the GNC's mass estimate, checked by "
-                      "the planner before flying (ltv plan); paper: the law as printed, raw V_yd steps, braking "
-                      "at y_f; optimal: capability up to the descent, then the fuel-optimal descent (lossless "
-                      "convexification, ltv_gnc.optimal) solved from the navigated state and tracked"),
+        "guidance": Choice(GuidanceKind, GuidanceKind.CAPABILITY,
+                           "shaped: V_yd ramps at vertical_reference_accel_mps2 (0: raw steps); capability: ramps and "
+                           "phase changes planned from what the vehicle can do at the GNC's mass estimate, checked by "
+                           "the planner before flying (ltv plan); paper: the law as printed, raw V_yd steps, braking "
+                           "at y_f; optimal: capability up to the descent, then the fuel-optimal descent (lossless "
+                           "convexification, ltv_gnc.optimal) solved from the navigated state and tracked"),
         "optimal_resolve_hz": F(1.0, 0.0, 10.0, "Hz", "optimal guidance: re-solves of the descent per second from the "
                                 "navigated state (0: only at the start of the descent and at each retarget)"),
         "retarget": Field((), "retargets", doc="diverts: a list of {at_time_s | at_altitude_m, x_m, z_m}, the new "
@@ -175,10 +178,10 @@ SCHEMA: dict[str, dict[str, Field]] = {
         "tau_gimbal_m_s": F(0.1, 0.001, 10.0, "s"),
         "tau_roll_s": F(0.1, 0.001, 10.0, "s"),
         "gimbal_max_deg": F(10.0, 0.1, 45.0, "deg"),
-        "throttle_lag": S("clipped", ("clipped", "unclipped"),
-                          "clipped: the throttle command is limited to [0, 1] before the lag (a real actuator); "
-                          "unclipped: the lag acts on the raw u_T and only its output is limited (paper "
-                          "reproduction, in-process and batch engines only: the contract bounds throttle_cmd)"),
+        "throttle_lag": Choice(ThrottleLag, ThrottleLag.CLIPPED,
+                               "clipped: the throttle command is limited to [0, 1] before the lag (a real actuator); "
+                               "unclipped: the lag acts on the raw u_T and only its output is limited (paper "
+                               "reproduction, in-process and batch engines only: the contract bounds throttle_cmd)"),
         "gimbal_rate_max_degps": F(120.0, 1.0, 1000.0, "deg/s", "slew limit; 60 deg/s loses the attitude loops "
                                    "to sensor noise (ltv_plant/vehicle.py)"),
     },
@@ -200,15 +203,15 @@ SCHEMA: dict[str, dict[str, Field]] = {
     "environment": {
         "wind_mps": V3((0.0, 0.0, 0.0), -50.0, 50.0, "m/s", "uniform wind, local frame"),
         "turbulence": B(False, "Dryden turbulence (MIL-F-8785C low altitude)"),
-        "turbulence_intensity": S("light", ("light", "moderate", "severe")),
+        "turbulence_intensity": Choice(TurbulenceIntensity, TurbulenceIntensity.LIGHT),
         "turbulence_layer_m": P2((200.0, 250.0), 0.0, 20000.0, "m"),
         "airspeed_floor_mps": F(5.0, 0.1, 100.0, "m/s", "frozen-field floor at hover"),
     },
     "sensors": {
-        "model": S(SensorModel.PAPER.value, tuple(m.value for m in SensorModel),
-                   "paper: truth plus the uniform noise of section 6.3 on the IMU and pose topics; flight: also the "
-                   "IMU, GNSS and altimeter of the imu, gnss and altimeter sections on their own topics, and the "
-                   "built-in GNC navigates on them (docs/sensors.md)"),
+        "model": Choice(SensorModel, SensorModel.PAPER,
+                        "paper: truth plus the uniform noise of section 6.3 on the IMU and pose topics; flight: also "
+                        "the IMU, GNSS and altimeter of the imu, gnss and altimeter sections on their own topics, and "
+                        "the built-in GNC navigates on them (docs/sensors.md)"),
         "enabled": B(True, "add sensor noise"),
         "attitude_noise_deg": F(1.0 / 60.0, 0.0, 10.0, "deg", "uniform +-, per axis (6.3)"),
         "position_noise_m": F(0.3, 0.0, 100.0, "m", "uniform +-, per axis (6.3)"),
@@ -220,9 +223,9 @@ SCHEMA: dict[str, dict[str, Field]] = {
                                  "(0: none; ltv_plant/sensors.py)"),
     },
     "navigation": {
-        "mode": S("estimator", ("estimator", "truth", "paper"), "estimator: position and velocity from the "
-                  "IMU+position filter; truth: the true state; paper: raw measured position and attitude, true "
-                  "velocity and body rates"),
+        "mode": Choice(NavigationMode, NavigationMode.ESTIMATOR, "estimator: position and velocity from the "
+                       "IMU+position filter; truth: the true state; paper: raw measured position and attitude, true "
+                       "velocity and body rates"),
         "accel_sigma_mps2": F(0.5, 1e-6, 100.0, "m/s^2", "filter process noise"),
     },
     "dispersion": {
@@ -239,10 +242,10 @@ SCHEMA: dict[str, dict[str, Field]] = {
         "record_every": Int(1, 1, 1000, "keep every n-th tick in the time history"),
     },
     "earth": {
-        "model": S(EarthModel.FLAT.value, tuple(m.value for m in EarthModel),
-                   "flat: uniform gravity, not rotating (the LTV plant's, the default); round: a sphere of "
-                   "radius_m, inverse-square gravity; wgs84: the WGS-84 ellipsoid with J2 gravity. The LTV flies "
-                   "any in the launch frame of the site (docs/model.md, section 8)"),
+        "model": Choice(EarthModel, EarthModel.FLAT,
+                        "flat: uniform gravity, not rotating (the LTV plant's, the default); round: a sphere of "
+                        "radius_m, inverse-square gravity; wgs84: the WGS-84 ellipsoid with J2 gravity. The LTV flies "
+                        "any in the launch frame of the site (docs/model.md, section 8)"),
         "radius_m": F(_wgs84.MEAN_RADIUS_M, 1.0, 1e9, "m",
                       "round: the sphere's radius (default the WGS-84 mean radius)"),
         "rotating": B(True, "round, wgs84: the Earth turns at rotation_radps about its axis (flat: never)"),
@@ -459,7 +462,7 @@ def _cross_checks(cfg: dict, source: str, overridden: frozenset[str] = frozenset
     if cfg["rcs"]["u_off"] >= cfg["rcs"]["u_on"]:
         raise ScenarioError(f"{source}: rcs.u_off: {cfg['rcs']['u_off']:g} must be below rcs.u_on "
                             f"({cfg['rcs']['u_on']:g})")
-    if m["kind"] == "horizontal" and m["distance_m"] <= 0.0:
+    if m["kind"] == MissionKind.HORIZONTAL and m["distance_m"] <= 0.0:
         raise ScenarioError(f"{source}: mission.distance_m: must be above 0 for a horizontal mission")
     for i, ev in enumerate(m["retarget"]):
         if ev.get("at_altitude_m", 0.0) >= m["altitude_m"]:

@@ -62,6 +62,7 @@ from typing import Sequence
 import numpy as np
 
 from ltv_assembly.scenario import SCHEMA, ScenarioError, validate
+from ltv_plant.mission import MissionKind
 
 A_MAX_MPS2 = 30.0
 V_FINAL_MAX_MPS = 2.0
@@ -376,7 +377,7 @@ def run_envelope(cfg: dict, out_dir: Path, speeds: Sequence[float], altitudes: S
                  scheduler: str | None = None, progress: bool = True, lower: float | None = None,
                  upper: float | None = None) -> dict:
     """Sweep, write the folder (CSV, PNG, envelope.json) and return the result dict."""
-    kind = "altitude" if cfg["mission"]["kind"] == "vertical" else "distance"
+    kind = "altitude" if cfg["mission"]["kind"] == MissionKind.VERTICAL else "distance"
     _check(cfg, kind, speeds, altitudes, candidates, rounds, workers, braking_rule)
     client = cluster = None
     if scheduler or workers > 1:

@@ -25,7 +25,7 @@ from pathlib import Path
 from typing import Sequence
 
 from ltv_assembly.scenario import ScenarioError, validate
-from ltv_plant.faults import KINDS, PHASES
+from ltv_plant.faults import KINDS, mission_phases
 
 SURVIVAL_SPEED_MPS = 2.0
 SURVIVAL_ERROR_M = 0.5
@@ -33,7 +33,7 @@ FIELDS = ("phase", "value", "status", "speed_mps", "landing_error_m", "survived"
 
 
 def phases_of(cfg: dict) -> list[str]:
-    return [p for p in PHASES if cfg["mission"]["kind"] == "horizontal" or p != "horizontal"]
+    return mission_phases(cfg["mission"]["kind"])
 
 
 def fault_config(cfg: dict, kind: str, param: str, value: float, phase: str, base: dict | None = None) -> dict:

@@ -47,7 +47,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ltv_assembly.names import FLIGHT_ENGINES, Engine, ExitCode, GncSource, RunMode
+from ltv_assembly.names import FLIGHT_ENGINES, Engine, ExitCode, GncSource, RunMode, ThrottleLag
 from ltv_assembly.scenario import ScenarioError, load, merge, validate
 
 __all__ = ["CampaignResult", "FlightResult", "ScenarioError", "campaign", "fly", "load_result",
@@ -555,7 +555,7 @@ def fly(scenario: str | Path | Mapping[str, Any], gnc_cmd: str | None = None, se
         why = gnc_command_problem(gnc_cmd)
         if why:
             raise ScenarioError(f"--gnc-cmd {_excerpt(gnc_cmd)}: cannot start: {why}")
-    if engine == Engine.ROS and cfg["actuators"]["throttle_lag"] == "unclipped":
+    if engine == Engine.ROS and cfg["actuators"]["throttle_lag"] == ThrottleLag.UNCLIPPED:
         raise ScenarioError("actuators.throttle_lag: 'unclipped' (paper reproduction) sends throttle commands outside "
                             "the contract's [0, 1]; allowed with --engine inprocess (and ltv mc's batch engine) only")
     from ltv_engines.summary import default_run_dir, write_atomic

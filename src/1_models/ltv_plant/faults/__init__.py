@@ -80,13 +80,14 @@ from .spec import (
     FaultSpec,
     FaultSpecError,
     Trigger,
+    mission_phases,
     parse_fault,
     parse_faults,
 )
 
 __all__ = [
     "AXES", "GUST_SHAPES", "KINDS", "MAX_FAULTS", "PHASES", "FaultSpec", "FaultSpecError", "Trigger",
-    "parse_fault", "parse_faults",
+    "mission_phases", "parse_fault", "parse_faults",
     "Activity", "FaultSchedule", "TrackerState", "activity_from_values",
     "LinkState", "PlantFaultInputs", "SensorFaultState", "apply_link", "apply_rcs", "apply_sensors",
     "gust_speed", "gust_velocity", "link_initial_state", "plant_fault_inputs", "sensor_initial_state",

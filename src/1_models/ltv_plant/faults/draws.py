@@ -3,6 +3,7 @@ distribution (:func:`validate_draws`) and drawn per member from its own generato
 """
 from __future__ import annotations
 
+from ..mission import MissionKind
 from .spec import MAX_FAULTS, FaultSpecError, parse_fault
 
 
@@ -50,7 +51,7 @@ def _check_dist(path: str, v) -> list:
     return list(arg)
 
 
-def validate_draws(raw, path: str = "fault_draws", mission_kind: str = "vertical") -> list:
+def validate_draws(raw, path: str = "fault_draws", mission_kind: MissionKind = MissionKind.VERTICAL) -> list:
     """Check a ``fault_draws`` list (each entry a fault whose values may be {uniform: [lo, hi]} or
     {choice: [...]}, plus ``probability``); every end of every distribution must give a valid fault.
 
@@ -60,8 +61,8 @@ def validate_draws(raw, path: str = "fault_draws", mission_kind: str = "vertical
         The scenario's ``fault_draws`` list (None: none).
     path : str
         The scenario path of the entry, for the error messages.
-    mission_kind : str
-        ``vertical`` or ``horizontal`` (a ``horizontal`` phase trigger needs the second).
+    mission_kind : MissionKind
+        The mission's kind (a ``horizontal`` phase trigger needs ``HORIZONTAL``).
 
     Returns
     -------

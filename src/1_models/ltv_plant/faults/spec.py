@@ -10,8 +10,27 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
+from ..mission import MissionKind
+
 PHASES = {"ascent": 0, "horizontal": 1, "descent": 2, "braking": 3}
 """Phase names a trigger may use (the guidance's phase numbers, ltv_gnc.guidance.Phase)."""
+
+
+def mission_phases(mission_kind: MissionKind) -> list[str]:
+    """The phase names of :data:`PHASES` that a mission of ``mission_kind`` flies through.
+
+    Parameters
+    ----------
+    mission_kind : MissionKind
+        The mission's kind; only a horizontal mission has the ``horizontal`` phase.
+
+    Returns
+    -------
+    list of str
+        The phase names, in flight order.
+    """
+    return [p for p in PHASES if mission_kind == MissionKind.HORIZONTAL or p != "horizontal"]
+
 
 MAX_FAULTS = 8
 """Faults per scenario (the fixed layout of the faults contract topic has this many slots)."""
@@ -170,7 +189,7 @@ def _num(path, v, lo=None, hi=None, integer=False):
     return v
 
 
-def parse_fault(raw: Any, path: str, mission_kind: str = "vertical") -> FaultSpec:
+def parse_fault(raw: Any, path: str, mission_kind: MissionKind = MissionKind.VERTICAL) -> FaultSpec:
     """One ``faults:`` entry -> :class:`FaultSpec`; :class:`FaultSpecError` naming the field otherwise.
 
     Parameters
@@ -179,8 +198,8 @@ def parse_fault(raw: Any, path: str, mission_kind: str = "vertical") -> FaultSpe
         The entry as read from the scenario (a mapping).
     path : str
         The scenario path of the entry, for the error messages.
-    mission_kind : str
-        ``vertical`` or ``horizontal`` (a ``horizontal`` phase trigger needs the second).
+    mission_kind : MissionKind
+        The mission's kind (a ``horizontal`` phase trigger needs ``HORIZONTAL``).
 
     Returns
     -------
@@ -210,7 +229,7 @@ def parse_fault(raw: Any, path: str, mission_kind: str = "vertical") -> FaultSpe
         trigger = Trigger("time", time_s=_num(f"{path}.trigger.time_s", trig["time_s"], 0.0, 1e5))
     elif tkeys == {"phase"}:
         name = trig["phase"]
-        allowed_phases = [p for p in PHASES if mission_kind == "horizontal" or p != "horizontal"]
+        allowed_phases = mission_phases(mission_kind)
         if name not in allowed_phases:
             raise FaultSpecError(f"{path}.trigger.phase: {name!r} is not a phase of a {mission_kind} mission; "
                                  f"allowed: {', '.join(allowed_phases)}")
@@ -274,7 +293,8 @@ def parse_fault(raw: Any, path: str, mission_kind: str = "vertical") -> FaultSpe
     return FaultSpec(kind, trigger, duration, tuple(params))
 
 
-def parse_faults(raw: Any, path: str = "faults", mission_kind: str = "vertical") -> tuple[FaultSpec, ...]:
+def parse_faults(raw: Any, path: str = "faults",
+                 mission_kind: MissionKind = MissionKind.VERTICAL) -> tuple[FaultSpec, ...]:
     """The scenario's ``faults:`` list, each entry by :func:`parse_fault`.
 
     Parameters
@@ -283,8 +303,8 @@ def parse_faults(raw: Any, path: str = "faults", mission_kind: str = "vertical")
         The list (None: no faults); at most :data:`MAX_FAULTS` entries.
     path : str
         The scenario path of the entry, for the error messages.
-    mission_kind : str
-        ``vertical`` or ``horizontal`` (a ``horizontal`` phase trigger needs the second).
+    mission_kind : MissionKind
+        The mission's kind (a ``horizontal`` phase trigger needs ``HORIZONTAL``).
 
     Returns
     -------

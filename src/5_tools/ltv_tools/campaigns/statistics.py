@@ -10,6 +10,8 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from ltv_plant.mission import MissionKind
+
 from .members import SEED_RULE
 from .rows import columns_of
 
@@ -32,9 +34,10 @@ ROW_KEY = {"T": "T_s", "V": "V_mps", "X": "X_m", "Z": "Z_m"}
 def paper_reference(cfg: dict) -> str | None:
     """'table13' / 'table14' when the scenario is the paper's Monte Carlo case, else None."""
     m = cfg["mission"]
-    if m["kind"] == "vertical" and m["speed_mps"] == 10.0 and m["altitude_m"] == 400.0:
+    if m["kind"] == MissionKind.VERTICAL and m["speed_mps"] == 10.0 and m["altitude_m"] == 400.0:
         return "table13"
-    if m["kind"] == "horizontal" and m["speed_mps"] == 7.0 and m["altitude_m"] == 300.0 and m["distance_m"] == 500.0:
+    if (m["kind"] == MissionKind.HORIZONTAL and m["speed_mps"] == 7.0 and m["altitude_m"] == 300.0
+            and m["distance_m"] == 500.0):
         return "table14"
     return None
 

@@ -11,6 +11,7 @@ from typing import Sequence
 
 import numpy as np
 
+from ltv_plant.mission import MissionKind
 from ltv_tools.campaigns.rows import columns_of
 from ltv_tools.campaigns.statistics import ROW_KEY, STATS_KEYS
 
@@ -128,7 +129,7 @@ def plot_beams(out_dir: Path, cfg: dict, rows: Sequence[dict], trajectories: Seq
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    horizontal = cfg["mission"]["kind"] == "horizontal"
+    horizontal = cfg["mission"]["kind"] == MissionKind.HORIZONTAL
     name = cfg["name"]
     figs = {"lateral": "Figure 32" if horizontal else "Figure 30", "top": "Figure 35" if horizontal else "Figure 31"}
     written = []

@@ -38,6 +38,7 @@ from typing import Callable, Iterable, Sequence
 import numpy as np
 from matplotlib.figure import Figure
 
+from ltv_plant.mission import MissionKind
 from ltv_tools.recordings import PHASE_NAMES, Run, load_run
 
 from .attitude import MIN_AIRSPEED_MPS, incidence_rad, pitch_rad
@@ -49,19 +50,19 @@ HORIZONTAL_FIGURES = (15, 16, 19, 20, 21, 22, 23, 24, 25)
 WIND_FIGURES = (28, 29)
 
 
-def mission_kind(run: Run) -> str:
-    """'horizontal' (scenario 2) if the run has a HORIZONTAL phase, else the scenario file's kind, else 'vertical'."""
+def mission_kind(run: Run) -> MissionKind:
+    """HORIZONTAL (scenario 2) if the run has a HORIZONTAL phase, else the scenario file's kind, else VERTICAL."""
     if np.any(run["phase"] == 1):
-        return "horizontal"
+        return MissionKind.HORIZONTAL
     src = run.summary.get("scenario_file")
     if src:
         try:
             from ltv_assembly.scenario import load
 
-            return load(src)["mission"]["kind"]
+            return MissionKind(load(src)["mission"]["kind"])
         except Exception:  # the file may be gone or edited since; the history decides then
             pass
-    return "vertical"
+    return MissionKind.VERTICAL
 
 
 def wind_kind(run: Run) -> str | None:
@@ -79,12 +80,12 @@ def default_figures(run: Run) -> tuple[int, ...]:
         return (28,)
     if wk == "turbulence":
         return (29,)
-    return HORIZONTAL_FIGURES if mission_kind(run) == "horizontal" else VERTICAL_FIGURES
+    return HORIZONTAL_FIGURES if mission_kind(run) == MissionKind.HORIZONTAL else VERTICAL_FIGURES
 
 
 def applicable_figures(run: Run) -> tuple[int, ...]:
     """Every figure number that can be drawn from ``run``."""
-    base = HORIZONTAL_FIGURES if mission_kind(run) == "horizontal" else VERTICAL_FIGURES
+    base = HORIZONTAL_FIGURES if mission_kind(run) == MissionKind.HORIZONTAL else VERTICAL_FIGURES
     return base + (WIND_FIGURES if wind_kind(run) else ())
 
 

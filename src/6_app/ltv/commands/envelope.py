@@ -15,13 +15,14 @@ from .common import BAD_INPUT_ROW, EXIT_OK, EXIT_REFUSED, SET_HELP, exit_codes_h
 
 def cmd_envelope(args) -> int:
     from ltv_engines.summary import default_run_dir
+    from ltv_plant.mission import MissionKind
     from ltv_tools import envelope as env
 
     cfg = load(args.scenario, parse_set(args.set))
     from ltv_assembly.planning import vehicle_check
 
     vehicle_check(cfg, force=args.force)  # a vehicle that cannot lift off has no envelope: exit 2
-    kind = "altitude" if cfg["mission"]["kind"] == "vertical" else "distance"
+    kind = "altitude" if cfg["mission"]["kind"] == MissionKind.VERTICAL else "distance"
     speeds = env.parse_list(args.speeds, "speeds")
     altitudes = env.parse_list(args.altitudes, "altitudes") if kind == "distance" else None
     env._check(cfg, kind, speeds, altitudes, args.candidates, args.rounds, args.workers, args.braking)

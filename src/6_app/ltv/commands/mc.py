@@ -4,7 +4,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from ltv_assembly.names import CAMPAIGN_ENGINES, Engine
+from ltv_assembly.names import CAMPAIGN_ENGINES, Engine, ThrottleLag
 from ltv_assembly.scenario import ScenarioError, load
 
 from .common import (
@@ -34,7 +34,8 @@ def cmd_mc(args) -> int:
     from ltv_assembly.planning import check
 
     check(cfg, force=args.force)  # a mission beyond the nominal vehicle: exit 2, nothing flown or written
-    if cfg["actuators"]["throttle_lag"] == "unclipped" and (args.engine == Engine.ROS or args.only is not None):
+    unclipped = cfg["actuators"]["throttle_lag"] == ThrottleLag.UNCLIPPED
+    if unclipped and (args.engine == Engine.ROS or args.only is not None):
         raise ScenarioError("actuators.throttle_lag: 'unclipped' (paper reproduction) sends throttle commands outside "
                             "the contract's [0, 1]; use the batch or inprocess engine")
     mc.check_arguments(args.runs, args.seed, args.workers, args.batch_size, args.only, args.engine)

@@ -178,11 +178,12 @@ def cmd_plan_optimal(args) -> int:
         DescentMode,
         solve_descent,
     )
+    from ltv_plant.mission import MissionKind
 
     cfg = load(args.scenario, parse_set(args.set))
     model = nominal_model(cfg)
     ms = cfg["mission"]
-    target = np.array([ms["distance_m"] if ms["kind"] == "horizontal" else 0.0, 0.0, ms["lateral_target_m"]])
+    target = np.array([ms["distance_m"] if ms["kind"] == MissionKind.HORIZONTAL else 0.0, 0.0, ms["lateral_target_m"]])
     try:
         limits = DescentLimits.from_vehicle(
             model.vehicle, model.actuators,

@@ -15,12 +15,13 @@ from .common import EXIT_OK, SCENARIO_HELP, SET_HELP, parse_set
 def cmd_trim(args) -> int:
     from ltv_assembly.build import mission, nominal_model
     from ltv_gnc.trim import solve_trim
+    from ltv_plant.mission import MissionKind
 
     cfg = load(args.scenario, parse_set(args.set))
     model, ms = nominal_model(cfg), mission(cfg)
     veh = model.vehicle
     points = [("ascent", 0.0, ms.speed_mps), ("descent", 0.0, -ms.speed_mps), ("braking", 0.0, -ms.braking_speed_mps)]
-    if ms.kind == "horizontal":
+    if ms.kind == MissionKind.HORIZONTAL:
         points.insert(1, ("horizontal", ms.speed_mps, 0.0))
     masses = [veh.mass_initial_kg - f * veh.propellant_kg for f in (0.0, 0.25, 0.5, 0.75, 1.0)]
     print(f"# base movement (40)-(42) for {cfg['name']}: altitude {ms.altitude_m:g} m")
