@@ -21,6 +21,7 @@ from ltv_gnc.guidance_types import GuidanceKind
 from ltv_plant.earth import EarthModel
 from ltv_plant.environment import TurbulenceIntensity
 from ltv_plant.mission import MissionKind
+from ltv_plant.rigid_body import RatesFrame, VelocityFrame
 
 ROOT = Path(__file__).resolve().parents[1]
 LTV = ROOT / ".venv" / "bin" / "ltv"
@@ -142,7 +143,8 @@ def test_overrides_are_validated_too(tmp_path):
 
 CLOSED_KEYS = [("mission.kind", MissionKind), ("mission.guidance", GuidanceKind),
                ("actuators.throttle_lag", ThrottleLag), ("environment.turbulence_intensity", TurbulenceIntensity),
-               ("sensors.model", SensorModel), ("navigation.mode", NavigationMode), ("earth.model", EarthModel)]
+               ("sensors.model", SensorModel), ("navigation.mode", NavigationMode), ("earth.model", EarthModel),
+               ("body.velocity_relative_to", VelocityFrame), ("body.rates_relative_to", RatesFrame)]
 
 
 @pytest.mark.parametrize("key, vocabulary", CLOSED_KEYS, ids=[k for k, _ in CLOSED_KEYS])

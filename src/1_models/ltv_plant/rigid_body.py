@@ -36,6 +36,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from enum import StrEnum
 from typing import NamedTuple
 
 import numpy as np
@@ -46,10 +47,25 @@ from .earth import Earth, Ellipsoid, LaunchSite
 from .integrator import combine, stage
 from .quaternion import rotation_local_to_body
 
-FRAMES_VELOCITY = ("earth", "inertial")
-"""An initial velocity is relative to the Earth (the usual north/east/down ground speed) or inertial."""
-FRAMES_RATES = ("inertial", "earth", "ned")
-"""Initial body rates relative to the inertial frame, to the Earth, or to the local north-east-down frame."""
+
+class VelocityFrame(StrEnum):
+    """What an initial velocity is relative to (in north/east/down axes either way)."""
+
+    EARTH = "earth"
+    """The usual north/east/down ground speed."""
+    INERTIAL = "inertial"
+    """The velocity in the inertial frame (ECI)."""
+
+
+class RatesFrame(StrEnum):
+    """What initial body rates are relative to."""
+
+    INERTIAL = "inertial"
+    """The inertial frame (ECI), as the check cases publish them."""
+    EARTH = "earth"
+    """The Earth (ECEF): the inertial rates less the Earth's rotation."""
+    NED = "ned"
+    """The local north-east-down frame, which turns with the Earth and with the motion over it."""
 
 BODY_STATE_FIELDS = ("eci_x", "eci_y", "eci_z", "eci_vx", "eci_vy", "eci_vz", "q1", "q2", "q3", "q4", "p", "q", "r")
 """The body's state vector: ECI position [m], ECI velocity [m/s], the quaternion ECI -> body (q4 scalar), the
@@ -238,12 +254,12 @@ class InitialConditions:
     longitude: float = 0.0
     altitude_m: float = 0.0
     velocity_ned_mps: tuple = (0.0, 0.0, 0.0)
-    velocity_relative_to: str = "earth"
+    velocity_relative_to: VelocityFrame = VelocityFrame.EARTH
     yaw: float = 0.0
     pitch: float = 0.0
     roll: float = 0.0
     rates_radps: tuple = (0.0, 0.0, 0.0)
-    rates_relative_to: str = "inertial"
+    rates_relative_to: RatesFrame = RatesFrame.INERTIAL
 
 
 class BodyOutput(NamedTuple):
@@ -390,14 +406,14 @@ class RigidBody(Block):
         c_en = earth.ned_axes(ic.latitude, ic.longitude)
         omega = earth.omega
         v = c_en @ np.asarray(ic.velocity_ned_mps, dtype=float)
-        if ic.velocity_relative_to == "earth":
+        if ic.velocity_relative_to == VelocityFrame.EARTH:
             v = v + cross(omega, r)
         c_bn = euler_321_matrix(ic.yaw, ic.pitch, ic.roll)
         c_bi = c_bn @ c_en.T
         w = np.asarray(ic.rates_radps, dtype=float)
-        if ic.rates_relative_to == "earth":
+        if ic.rates_relative_to == RatesFrame.EARTH:
             w = w + c_bi @ omega
-        elif ic.rates_relative_to == "ned":
+        elif ic.rates_relative_to == RatesFrame.NED:
             v_rel_ned = c_en.T @ (v - cross(omega, r))
             w = w + c_bi @ (omega + c_en @ self.transport_rate_ned(ic.latitude, ic.altitude_m, v_rel_ned))
         return np.concatenate((r, v, quaternion_of(c_bi), w))

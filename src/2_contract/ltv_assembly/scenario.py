@@ -23,6 +23,7 @@ from ltv_plant import wgs84 as _wgs84
 from ltv_plant.earth import EarthModel
 from ltv_plant.environment import TurbulenceIntensity
 from ltv_plant.mission import MissionKind
+from ltv_plant.rigid_body import RatesFrame, VelocityFrame
 
 from . import flight_sensors as _flight_sensors
 from .fields import P2, V3, B, Choice, F, Field, Int, S
@@ -281,13 +282,13 @@ SCHEMA: dict[str, dict[str, Field]] = {
         "altitude_m": F(0.0, -5000.0, 86000.0, "m",
                         "initial altitude above the ellipsoid (U.S. 1976 atmosphere's range)"),
         "velocity_ned_mps": V3((0.0, 0.0, 0.0), -1e4, 1e4, "m/s", "initial velocity, north/east/down axes"),
-        "velocity_relative_to": S("earth", ("earth", "inertial"), "the initial velocity is relative to the Earth or "
-                                  "inertial (in north/east/down axes either way)"),
+        "velocity_relative_to": Choice(VelocityFrame, VelocityFrame.EARTH, "the initial velocity is relative to the "
+                                       "Earth or inertial (in north/east/down axes either way)"),
         "euler_deg": V3((0.0, 0.0, 0.0), -360.0, 360.0, "deg", "initial yaw, pitch, roll from local north-east-down "
                         "(3-2-1; pitch within +-90)"),
         "rates_dps": V3((0.0, 0.0, 0.0), -1e5, 1e5, "deg/s", "initial body rates p, q, r"),
-        "rates_relative_to": S("inertial", ("inertial", "earth", "ned"), "the initial body rates are relative to the "
-                               "inertial frame, to the Earth, or to the local north-east-down frame"),
+        "rates_relative_to": Choice(RatesFrame, RatesFrame.INERTIAL, "the initial body rates are relative to the "
+                                    "inertial frame, to the Earth, or to the local north-east-down frame"),
         "wind_ned_mps": V3((0.0, 0.0, 0.0), -500.0, 500.0, "m/s", "wind (air velocity, towards) north/east/down at "
                            "wind_altitude_m"),
         "wind_altitude_m": F(0.0, -5000.0, 1e5, "m", "the altitude where the wind is wind_ned_mps"),

@@ -27,7 +27,9 @@ from ltv_plant.rigid_body import (
     OUTPUT_UNITS,
     ConstantAero,
     InitialConditions,
+    RatesFrame,
     RigidBody,
+    VelocityFrame,
     Wind,
     inertia_tensor,
 )
@@ -45,8 +47,9 @@ def body_from_config(cfg: dict) -> RigidBody:
     wind = Wind(tuple(b["wind_ned_mps"]), b["wind_altitude_m"], tuple(b["wind_shear_ned_per_s"]))
     yaw, pitch, roll = (math.radians(a) for a in b["euler_deg"])
     initial = InitialConditions(math.radians(b["latitude_deg"]), math.radians(b["longitude_deg"]), b["altitude_m"],
-                                tuple(b["velocity_ned_mps"]), b["velocity_relative_to"], yaw, pitch, roll,
-                                tuple(math.radians(r) for r in b["rates_dps"]), b["rates_relative_to"])
+                                tuple(b["velocity_ned_mps"]), VelocityFrame(b["velocity_relative_to"]), yaw, pitch,
+                                roll, tuple(math.radians(r) for r in b["rates_dps"]),
+                                RatesFrame(b["rates_relative_to"]))
     return RigidBody(earth, b["mass_kg"], inertia_tensor(b["inertia_kgm2"], b["inertia_products_kgm2"]), aero, wind,
                      initial, b["step_s"], site)
 
