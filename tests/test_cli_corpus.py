@@ -173,6 +173,8 @@ def _cases(d: Path, f: dict[str, Path]) -> list[tuple[str, list[str], str, dict]
         ("assert-path", run(CASE1, "--assert", "nosuch<=1"), "nosuch", {}),
         ("assert-op", run(CASE1, "--assert", "landing_error_m=<1"), "--assert", {}),
         ("external-inprocess", run(CASE1, "--gnc", "external"), "--engine ros", {}),
+        ("unclipped-ros", ["run", str(CASE1), "--engine", "ros", "--quiet", "--out", out, "--set",
+                           "actuators.throttle_lag=unclipped"], "actuators.throttle_lag", {}),
         ("lock-dir-file", ["run", str(CASE1), "--quiet", "--out", out], "lock folder",
          {"LTV_LOCK_DIR": str(d / "afile")}),
         # replay
@@ -198,6 +200,10 @@ def _cases(d: Path, f: dict[str, Path]) -> list[tuple[str, list[str], str, dict]
         ("mc-out-file", ["mc", str(CASE1), "--runs", "2", "--out", str(d / "afile")], "--out", {}),
         ("mc-scenario", ["mc", str(f["laughs_speed.yaml"]), "--runs", "2", "--out", out], "aliases", {}),
         ("mc-set", ["mc", str(CASE1), "--runs", "2", "--set", "x={", "--out", out], "--set", {}),
+        ("mc-unclipped-ros", ["mc", str(CASE1), "--runs", "2", "--engine", "ros", "--set",
+                              "actuators.throttle_lag=unclipped", "--out", out], "actuators.throttle_lag", {}),
+        ("mc-unclipped-only", ["mc", str(CASE1), "--runs", "2", "--only", "1", "--set",
+                               "actuators.throttle_lag=unclipped", "--out", out], "actuators.throttle_lag", {}),
         ("mc-assert", ["mc", str(CASE1), "--runs", "2", "--assert", "X.std<=", "--out", out], "--assert", {}),
         # envelope
         ("env-speeds-word", ["envelope", str(CASE1), "--speeds", "abc", "--out", out], "--speeds", {}),

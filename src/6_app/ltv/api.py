@@ -415,6 +415,28 @@ def _excerpt(value, limit: int = 60) -> str:
     return text if len(text) <= limit else text[:limit] + "..."
 
 
+def refuse_unclipped_on_the_graph(cfg: dict) -> None:
+    """Refuse a scenario whose throttle lag is ``unclipped`` for a flight through the ROS graph.
+
+    The paper's unclipped first-order lag sends throttle commands outside the contract's [0, 1], which
+    every node would reject; such a scenario flies on the in-process and batch engines only.
+
+    Parameters
+    ----------
+    cfg : dict
+        A resolved scenario.
+
+    Raises
+    ------
+    ScenarioError
+        Naming ``actuators.throttle_lag`` and the engines that fly it.
+    """
+    if cfg["actuators"]["throttle_lag"] == ThrottleLag.UNCLIPPED:
+        raise ScenarioError("actuators.throttle_lag: 'unclipped' (paper reproduction) sends throttle commands outside "
+                            "the contract's [0, 1]: it flies on the inprocess and batch engines only, not through "
+                            "the ROS graph")
+
+
 def check_out_dir(path: Path) -> None:
     """Check that ``--out`` is a folder that can be created (or an existing folder), before anything runs.
 
@@ -555,9 +577,8 @@ def fly(scenario: str | Path | Mapping[str, Any], gnc_cmd: str | None = None, se
         why = gnc_command_problem(gnc_cmd)
         if why:
             raise ScenarioError(f"--gnc-cmd {_excerpt(gnc_cmd)}: cannot start: {why}")
-    if engine == Engine.ROS and cfg["actuators"]["throttle_lag"] == ThrottleLag.UNCLIPPED:
-        raise ScenarioError("actuators.throttle_lag: 'unclipped' (paper reproduction) sends throttle commands outside "
-                            "the contract's [0, 1]; allowed with --engine inprocess (and ltv mc's batch engine) only")
+    if engine == Engine.ROS:
+        refuse_unclipped_on_the_graph(cfg)
     from ltv_engines.summary import default_run_dir, write_atomic
 
     run_dir = Path(out) if out else default_run_dir(cfg["name"])

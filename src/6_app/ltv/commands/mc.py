@@ -4,7 +4,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from ltv_assembly.names import CAMPAIGN_ENGINES, Engine, ThrottleLag
+from ltv_assembly.names import CAMPAIGN_ENGINES, Engine
 from ltv_assembly.scenario import ScenarioError, load
 
 from .common import (
@@ -34,10 +34,10 @@ def cmd_mc(args) -> int:
     from ltv_assembly.planning import check
 
     check(cfg, force=args.force)  # a mission beyond the nominal vehicle: exit 2, nothing flown or written
-    unclipped = cfg["actuators"]["throttle_lag"] == ThrottleLag.UNCLIPPED
-    if unclipped and (args.engine == Engine.ROS or args.only is not None):
-        raise ScenarioError("actuators.throttle_lag: 'unclipped' (paper reproduction) sends throttle commands outside "
-                            "the contract's [0, 1]; use the batch or inprocess engine")
+    if args.engine == Engine.ROS or args.only is not None:  # --only flies its member through the graph
+        from ltv.api import refuse_unclipped_on_the_graph
+
+        refuse_unclipped_on_the_graph(cfg)
     mc.check_arguments(args.runs, args.seed, args.workers, args.batch_size, args.only, args.engine)
     if args.scheduler and args.engine == Engine.ROS:
         raise ScenarioError("--scheduler: the ros engine flies its graphs on this machine; use --engine batch")
