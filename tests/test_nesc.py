@@ -1,4 +1,4 @@
-"""The generic rigid body against the NESC check cases 1, 2, 3, 6, 7 and 8 (NASA/TM-2015-218675).
+"""The generic rigid body against the NESC atmospheric check cases 1 to 10 (NASA/TM-2015-218675).
 
 For every signal of every case our largest deviation from the reference tools' mean must be within
 the largest deviation of any reference tool from that mean (tests/data/nesc: the tools' own
@@ -22,7 +22,7 @@ from ltv_tools import verification as ver
 
 ROOT = Path(__file__).resolve().parents[1]
 REFERENCE = ROOT / "tests" / "data" / "nesc"
-CASES = ("01", "02", "03", "06", "07", "08")
+CASES = ("01", "02", "03", "04", "05", "06", "07", "08", "09", "10")
 
 
 @pytest.fixture(scope="module")
@@ -53,9 +53,10 @@ def test_every_signal_is_within_the_reference_tools_spread(results, n):
 
 def test_the_compared_signals_cover_the_published_quantities(results):
     keys = {s.signal.key for r in results.values() for s in r.signals}
-    assert keys == {"alt", "lon", "vE", "vD", "yaw", "pitch", "roll", "p", "q", "r", "g", "rho", "TAS"}
+    assert keys == {s.key for s in ver.SIGNALS}  # every published quantity is compared in some case
     left = {k for r in results.values() for k, why in r.left_out.items()}
-    assert left <= {"lat", "vN", "yaw", "pitch", "p", "q", "r"}  # constant in the dropped-body cases
+    # constant where a case moves in one plane or spins steadily: never the altitude, the down velocity or the air
+    assert left <= {"lat", "lon", "vN", "vE", "yaw", "pitch", "roll", "p", "q", "r"}
     assert all("constant" in why for r in results.values() for why in r.left_out.values())
 
 

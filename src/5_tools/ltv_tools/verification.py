@@ -82,6 +82,32 @@ EXCEPTIONS: dict[tuple[str, str], str] = {
         "Earth-relative speed: 0.025, 0.010 and 0.007 nmi/h from sim_01's, sim_02's and sim_06's. "
         "Measured: ours 0.0027 %, the three tools up to 0.0022 %; accepted up to their leave-one-out deviation "
         "(0.0032 %), the spread of a tool measured against the others' mean as ours is."),
+    ("Atmos_04", "TAS"): (
+        "only two of the three tools publish the true airspeed (sim_02 and sim_06), so each of them is half their "
+        "difference from their mean and the bound is that half. sim_02 flies another drop (it starts with a north "
+        "velocity of 0.01 ft/s, publishes its gravity as 0, and falls 1.06 ft/s slower than sim_04 and sim_06 at "
+        "30 s); sim_06's true airspeed departs from its own speed sqrt(vN^2 + vE^2 + vD^2) by up to 0.0062 nmi/h "
+        "although no wind blows and the Earth does not turn. Our true airspeed is our speed (to 1e-13 m/s), and our "
+        "down velocity is within 4.3e-5 ft/s of sim_04's over the 30 s; so ours lies 0.007 nmi/h beyond sim_06's, on "
+        "the side away from sim_02. Measured: ours 0.062 %, the two tools up to 0.061 %; accepted up to their "
+        "leave-one-out deviation (0.12 %)."),
+    ("Atmos_05", "TAS"): (
+        "the same two tools as in Atmos_04 publish the true airspeed (sim_02, sim_06), with the same departures: "
+        "sim_02 flies another drop (north velocity 0.01 ft/s at the start, gravity published as 0), and sim_06's true "
+        "airspeed departs from its own Earth-relative speed by up to 0.0062 nmi/h with no wind. Ours is our "
+        "Earth-relative speed, which is the airspeed in air that turns with the Earth. Measured: ours 0.062 %, the "
+        "two tools up to 0.061 %; accepted up to their leave-one-out deviation (0.12 %)."),
+    ("Atmos_10", "pitch"): (
+        "the ball is launched with no rotation relative to the Earth, so its attitude relative to the Earth stays "
+        "what it was, and its pitch from local north-east-down is the angle the local vertical turns through as it "
+        "flies north: the change of the geodetic latitude. Ours equals our geodetic latitude to 1.3e-14 deg, and "
+        "sim_04's pitch equals its latitude in every published digit. sim_01 and sim_06 publish a pitch of "
+        "0.99331 x their geodetic latitude, which is 1 - e^2, the ratio of the geocentric to the geodetic latitude "
+        "near the equator (their local level follows the radius, not the normal to the ellipsoid); sim_02's pitch "
+        "follows its latitude, itself 0.9932 x sim_04's. Three of the four tools near 0.99331 x latitude draw the "
+        "mean to them, and sim_04 and we are the farthest from it: sim_04 0.5073 %, ours 0.5073 % as well "
+        "(0.000314 deg; 2e-5 % more than sim_04, our latitude differing from sim_04's by 1.3e-8 deg). "
+        "Measured: ours 0.51 %, the tools up to 0.51 %; accepted up to their leave-one-out deviation (0.68 %)."),
 }
 """(check case, signal key) -> why our deviation may exceed the tools' largest deviation from their mean, with
 the measured figures.  Such a signal must still be within the tools' leave-one-out deviation."""

@@ -1,7 +1,7 @@
 """ltv verify [SCENARIO ...] --reference DIR: the NESC check cases, flown and compared.
 
 Each scenario describes a generic rigid body (body.enabled: true; scenarios/verify/ holds
-the check cases 1, 2, 3, 6, 7 and 8 of NASA/TM-2015-218675).  The body is flown (a run folder per
+the atmospheric check cases 1 to 10 of NASA/TM-2015-218675).  The body is flown (a run folder per
 case under --out: history.csv with its units in history.csv.md), then compared with every reference
 tool of its case in DIR (the check cases' CSV files, imperial units, resampled on the reference's
 times): for each signal the largest deviation from the tools' mean, in % of the signal's range,
