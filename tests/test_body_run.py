@@ -105,3 +105,59 @@ def test_the_api_refuses_the_ros_engine_for_a_body(tmp_path):
     with pytest.raises(ScenarioError, match="ROS graph's nodes and contract topics carry the LTV's state"):
         fly(CASE1, engine="ros", out=tmp_path / "ros")
     assert not (tmp_path / "ros").exists()
+
+
+def test_a_body_whose_state_diverges_stops_with_the_reason_and_exit_1(tmp_path, capsys):
+    """A spin far too fast for the step (40,000 deg/s at 0.02 s: 800 deg per step) makes the RK4 state blow up:
+    the flight stops as diverged at its last finite step, exit 1, summary.json says why, no traceback."""
+    out = tmp_path / "run"
+    code = main(["run", str(ROOT / "scenarios" / "verify" / "nesc_02.yaml"), "--out", str(out),
+                 "--set", "body.rates_dps=[40000, 4000, -8000]"])
+    printed = capsys.readouterr().out
+    assert code == 1 and printed.startswith("diverged: stopped: the state is not finite after the step from t =")
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"] == "diverged" and "body.step_s" in summary["failure"]
+    assert summary["sim_time_s"] < 30.0
+    with open(out / "history.csv", newline="") as f:
+        rows = list(csv.reader(f))[1:]
+    assert all(all(v not in ("nan", "inf", "-inf") for v in r) for r in rows)
+
+
+def test_a_body_that_climbs_out_of_the_atmosphere_flies_on(tmp_path):
+    """The sphere with drag, shot straight up at 3 km/s from 80 km over a round Earth that does not turn, passes
+    far above the standard atmosphere's 86 km top (where the air is next to nothing) and comes back.  Energy
+    v^2 / 2 - mu / r is kept but for the drag, so the apex is at 1 / r = 1 / r0 - v0^2 / (2 mu): to 1 % of the
+    climb (the drag between 80 and 90 km takes less)."""
+    radius, mu, h0, v0 = 6371000.0, 3.986004418e14, 80000.0, 3000.0
+    r = fly(ROOT / "scenarios" / "verify" / "nesc_06.yaml", out=tmp_path / "up", overrides={
+        "earth.model": "round", "earth.rotating": False, "earth.radius_m": radius, "earth.gm_m3ps2": mu,
+        "body.altitude_m": h0, "body.velocity_ned_mps": [0, 0, -v0], "body.duration_s": 800.0})
+    assert r.status in ("completed", "ground") and r.exit_code == 0
+    with open(tmp_path / "up" / "history.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    apex = max(float(row["altitude_m"]) for row in rows)
+    r0 = radius + h0
+    expected = 1.0 / (1.0 / r0 - v0 ** 2 / (2.0 * mu)) - radius
+    assert apex == pytest.approx(expected, abs=0.01 * (expected - h0))
+    assert apex > 500e3 and all(float(row["air_density"]) >= 0.0 for row in rows)
+
+
+@pytest.mark.parametrize("argv, has_out", [
+    (["mc", "--runs", "2"], True), (["plan"], False), (["trim"], False), (["linearize"], True),
+    (["envelope", "--speeds", "5:10:5"], True), (["sensors"], True),
+    (["fault-sweep", "--fault", "thrust_loss", "--param", "fraction", "--values", "0:0.2:0.1"], True),
+])
+def test_commands_of_the_ltv_refuse_a_body_scenario(tmp_path, capsys, argv, has_out):
+    out = tmp_path / "out"
+    code = main([argv[0], str(CASE1), *argv[1:], *(["--out", str(out)] if has_out else [])])
+    err = capsys.readouterr().err
+    assert code == 2 and "body.enabled: true" in err and "Traceback" not in err
+    assert not out.exists()
+
+
+def test_a_campaign_of_a_body_is_refused_by_the_api(tmp_path):
+    from ltv.api import campaign
+
+    with pytest.raises(ScenarioError, match="body.enabled: true"):
+        campaign(CASE1, 2, out=tmp_path / "mc")
+    assert not (tmp_path / "mc").exists()

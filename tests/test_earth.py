@@ -212,6 +212,21 @@ def test_us1976_at_86_km():
     assert us1976.density(90000.0) < air.density_kgpm3
 
 
+def test_us1976_above_86_km_is_isothermal_and_hydrostatic():
+    """Above the standard's top the air is isothermal at the top's temperature: the hydrostatic equation
+    dp/dH = -g0' p / (R T) with T constant gives p2 / p1 = exp(-g0' (H2 - H1) / (R T)), and the density
+    stays finite and positive to far beyond where a falling temperature would have reached 0 K (183 km)."""
+    top = us1976.air(86000.0)
+    for z1, z2 in ((86000.0, 120000.0), (150000.0, 400000.0)):
+        a, b = us1976.air(z1), us1976.air(z2)
+        assert a.temperature_k == b.temperature_k == pytest.approx(top.temperature_k, rel=1e-12)
+        dh = us1976.geopotential_altitude(z2) - us1976.geopotential_altitude(z1)
+        assert b.pressure_pa / a.pressure_pa == pytest.approx(
+            math.exp(-us1976.G0_PRIME * dh / (us1976.R_SPECIFIC * top.temperature_k)), rel=1e-9)
+    rho = [us1976.density(z) for z in (183500.0, 500000.0, 2e6)]
+    assert all(math.isfinite(r) and r >= 0.0 for r in rho) and rho[0] > rho[1] >= rho[2]
+
+
 # -- bad specifications -----------------------------------------------------------------------------------------
 @pytest.mark.parametrize("override, field", [
     ("earth.radius_m=-6371000", "earth.radius_m"),
@@ -221,13 +236,16 @@ def test_us1976_at_86_km():
     ("body.inertia_products_kgm2=[5,0,0]", "body.inertia"),
     ("body.inertia_kgm2=[1,1,3]", "body.inertia"),
     ("body.euler_deg=[0,95,0]", "body.euler_deg"),
+    ("earth.inverse_flattening=1", "earth.inverse_flattening"),  # a polar radius of 0
+    ("body.latitude_deg=90", "body.rates_relative_to"),  # with the rates below: NED has no north at a pole
 ])
 def test_bad_earth_or_body_exits_2_naming_the_field_with_no_run_folder(override, field, tmp_path, capsys):
     from ltv.cli import main
 
     out = tmp_path / "runs"
     code = main(["verify", "scenarios/verify/nesc_06.yaml", "--reference", "tests/data/nesc", "--out", str(out),
-                 "--plots", str(tmp_path / "plots"), "--table", str(tmp_path / "v.md"), "--set", override])
+                 "--plots", str(tmp_path / "plots"), "--table", str(tmp_path / "v.md"), "--set", override,
+                 "--set", "body.rates_relative_to=ned"])
     err = capsys.readouterr().err
     assert code == 2 and field in err and "Traceback" not in err
     assert not out.exists() and not (tmp_path / "plots").exists() and not (tmp_path / "v.md").exists()

@@ -158,3 +158,46 @@ def test_ltv_verify_bad_input_exits_2_with_nothing_written(args, says, tmp_path,
                  "--table", str(tmp_path / "v.md")])
     assert code == 2 and says in capsys.readouterr().err
     assert not any(tmp_path.iterdir())
+
+
+@pytest.mark.parametrize("spoil", ["", "not,a,check,case\n1,2,3,4\n", "time,altitudeMsl_ft\n0.0,1\n0.1,2\n0.1,3\n"])
+def test_ltv_verify_an_unreadable_reference_file_exits_2_before_flying(spoil, tmp_path, capsys):
+    """An empty tool file, one with no time column, one whose times do not increase: exit 2 naming the file,
+    nothing flown or written."""
+    import shutil
+
+    from ltv.cli import main
+
+    ref = tmp_path / "ref"
+    shutil.copytree(REFERENCE / "Atmos_01_DroppedSphere", ref / "Atmos_01_DroppedSphere")
+    bad = ref / "Atmos_01_DroppedSphere" / "Atmos_01_sim_03.csv"
+    bad.write_text(spoil)
+    out = tmp_path / "out"
+    code = main(["verify", "scenarios/verify/nesc_01.yaml", "--reference", str(ref), "--out", str(out),
+                 "--plots", str(out / "img"), "--table", str(out / "v.md")])
+    err = capsys.readouterr().err
+    assert code == 2 and "Atmos_01_sim_03.csv" in err and "Traceback" not in err
+    assert not out.exists()
+
+
+def test_ltv_verify_names_every_case_without_reference_data(tmp_path, capsys):
+    import shutil
+
+    from ltv.cli import main
+
+    ref = tmp_path / "ref"
+    shutil.copytree(REFERENCE / "Atmos_01_DroppedSphere", ref / "Atmos_01_DroppedSphere")
+    code = main(["verify", "scenarios/verify/nesc_01.yaml", "scenarios/verify/nesc_06.yaml",
+                 "scenarios/verify/nesc_09.yaml", "--reference", str(ref), "--out", str(tmp_path / "out"),
+                 "--plots", "", "--table", ""])
+    err = capsys.readouterr().err
+    assert code == 2 and "Atmos_06" in err and "Atmos_09" in err and "Atmos_01" not in err
+    assert not (tmp_path / "out").exists()
+
+
+def test_ltv_verify_says_which_signals_pass_as_exceptions(tmp_path, capsys):
+    from ltv.cli import main
+
+    code = main(["verify", "scenarios/verify/nesc_10.yaml", "--out", str(tmp_path), "--plots", "", "--table", ""])
+    printed = capsys.readouterr().out
+    assert code == 0 and "1 of them as measured, explained exceptions" in printed and "Atmos_10 pitch" in printed

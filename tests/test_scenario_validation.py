@@ -199,3 +199,19 @@ def test_cli_missing_scenario_file(tmp_path):
     assert res.returncode == 2
     assert "missing.yaml" in res.stderr and "no such scenario file" in res.stderr
     assert not out.exists() and list(tmp_path.iterdir()) == []
+
+
+def test_numbers_in_e_notation_without_a_dot_are_numbers(tmp_path):
+    """YAML 1.1 reads 1e-3 and 3.986004418e14 (no dot, or no sign in the exponent) as strings; the messages
+    print limits in that form (1e-05, 1e+09), so a scenario file and --set read them as the numbers they are,
+    and a number YAML 1.1 already reads keeps its value."""
+    from ltv.commands.common import parse_set
+
+    scen = tmp_path / "e.yaml"
+    scen.write_text("earth:\n  gm_m3ps2: 3.986004418e14\n  radius_m: 6371e3\nmission:\n  speed_mps: 1.2e1\n")
+    cfg = load(scen, parse_set(["earth.rotation_radps=-7e-5", "mission.altitude_m=4E2", "vehicle.isp_s=2.2e+02"]))
+    assert cfg["earth"]["gm_m3ps2"] == 3.986004418e14 and cfg["earth"]["radius_m"] == 6371000.0
+    assert cfg["earth"]["rotation_radps"] == -7e-5 and cfg["mission"]["altitude_m"] == 400.0
+    assert cfg["mission"]["speed_mps"] == 12.0 and cfg["vehicle"]["isp_s"] == 220.0
+    with pytest.raises(ScenarioError, match="mission.speed_mps"):
+        load(scen, parse_set(["mission.speed_mps=1e"]))  # not a number: still named

@@ -17,8 +17,12 @@ Simplifications, each below the standard's own rounding of its tables:
 
 * The kinetic temperature is taken equal to T_M.  The standard lowers it by the molecular-weight
   ratio M/M0 between 80 and 86 km, by at most 0.04 %; density and pressure do not depend on it.
-* Above 86 km the standard switches to a different (diffusive) model; here the 84.852 km layer
-  continues, which keeps the density finite and falling for bodies that cross 86 km briefly.
+* Above 86 km the standard switches to a different (diffusive) model.  Here the air above the
+  top (84.852 km geopotential) is isothermal at the top's temperature, 186.95 K (the standard's
+  kinetic temperature there is 186.87 K, and it keeps it up to 91 km): the pressure and density
+  fall exponentially (scale height R T / g0' = 5.5 km), finite at any altitude, so a body that
+  climbs out of the atmosphere meets next to no air (at 150 km 9e-11 kg/m^3, where the standard
+  has 2e-9) instead of a temperature that would reach 0 K at 183 km.
   Below the sea level the first layer continues (the standard's tables start at -5 km with it).
 
 Between 0 and 11 km this is the ISA troposphere of :mod:`ltv_plant.atmosphere`, and up to 32 km
@@ -51,13 +55,16 @@ LAPSE_K_PER_M = (-0.0065, 0.0, 0.001, 0.0028, 0.0, -0.0028, -0.002)
 
 
 def _layer_bases() -> tuple[tuple[float, float, float, float], ...]:
-    """(H_b, T_b, p_b, L_b) of each layer, integrated upward from the sea level."""
+    """(H_b, T_b, p_b, L_b) of each layer, integrated upward from the sea level; the last, isothermal, above
+    the top.
+    """
     out = []
     t, p = T0_K, P0_PA
     for i, lapse in enumerate(LAPSE_K_PER_M):
         out.append((LAYER_BASES_M[i], t, p, lapse))
         dh = LAYER_BASES_M[i + 1] - LAYER_BASES_M[i]
         t, p = _up(t, p, lapse, dh)
+    out.append((LAYER_BASES_M[-1], t, p, 0.0))  # above the standard's top: isothermal (module notes)
     return tuple(out)
 
 

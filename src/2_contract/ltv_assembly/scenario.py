@@ -107,6 +107,14 @@ class _BoundedLoader(yaml.SafeLoader):
         return super().construct_mapping(node, deep=deep)
 
 
+# YAML 1.2 floats: PyYAML follows YAML 1.1, where 1e-3 and 1e+07 (no dot) are strings, yet the messages print
+# limits in that form; the resolver added here reads them as numbers (what YAML 1.1 calls a float is unchanged).
+_BoundedLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    _re.compile(r"^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9_]+)[eE][-+]?[0-9]+$"),
+    list("-+0123456789."))
+
+
 def safe_yaml(text: str, what: str):
     """Parse ``text`` (a scenario or a --set value) with the bounded safe loader; ScenarioError on any problem."""
     loader = _BoundedLoader(text)
@@ -254,7 +262,8 @@ SCHEMA: dict[str, dict[str, Field]] = {
         "gm_m3ps2": F(_wgs84.GM_M3PS2, 1.0, 1e21, "m^3/s^2", "round, wgs84: the gravitational parameter mu"),
         "j2": F(_wgs84.J2, -0.1, 0.1, "", "wgs84: the second zonal harmonic (0: inverse-square gravity)"),
         "semi_major_axis_m": F(_wgs84.SEMI_MAJOR_AXIS_M, 1.0, 1e9, "m", "wgs84: the equatorial radius a"),
-        "inverse_flattening": F(_wgs84.INVERSE_FLATTENING, 1.0, 1e12, "", "wgs84: 1/f"),
+        "inverse_flattening": F(_wgs84.INVERSE_FLATTENING, 2.0, 1e12, "", "wgs84: 1/f (at least 2: a polar radius "
+                                "of at least half the equatorial one)"),
     },
     "site": {
         "latitude_deg": F(0.0, -90.0, 90.0, "deg", "the pad's geodetic latitude (origin of the launch frame)"),
@@ -521,6 +530,10 @@ def _earth_body_checks(cfg: dict, source: str) -> None:
     if abs(b["euler_deg"][1]) > 90.0:
         raise ScenarioError(f"{source}: body.euler_deg: pitch {b['euler_deg'][1]:g} is out of range; "
                             "allowed -90 to 90 deg")
+    if b["rates_relative_to"] == "ned" and abs(b["latitude_deg"]) >= 90.0 - 1e-9:
+        raise ScenarioError(f"{source}: body.rates_relative_to: ned at body.latitude_deg {b['latitude_deg']:g}: the "
+                            "local north-east-down frame is not defined at a pole; allowed: inertial or earth there, "
+                            "or a latitude within (-90, 90) deg")
     steps = b["duration_s"] / b["step_s"]
     if abs(steps - round(steps)) > 1e-6 * max(1.0, steps):
         raise ScenarioError(f"{source}: body.step_s: {b['step_s']:g} s must divide body.duration_s "

@@ -59,9 +59,10 @@ class BodyFlight:
     """A body's flight: the history (rows of OUTPUT_FIELDS), how it ended, the final state and the wall time."""
 
     history: np.ndarray
-    status: str  # 'completed' (flew the whole duration) or 'ground' (fell below altitude 0)
+    status: str  # 'completed' (flew the whole duration), 'ground' (fell below altitude 0) or 'diverged'
     final_state: np.ndarray
     wall_time_s: float
+    failure: str = ""  # why a 'diverged' flight stopped
 
     def column(self, name: str) -> np.ndarray:
         return self.history[:, OUTPUT_FIELDS.index(name)]
@@ -70,25 +71,45 @@ class BodyFlight:
 def fly_body(body: RigidBody, duration_s: float, record_every: int = 1) -> BodyFlight:
     """Step ``body`` from its initial state for ``duration_s`` (a whole number of periods) or until its altitude
     falls below 0 (from at or above it); keep the initial row, every ``record_every``-th step and the last one.
+
+    A step whose state or output is not finite (a spin far too fast for the step, a body flung through a
+    planet of a few metres) ends the flight as ``diverged``, its history ending at the last finite step.
     """
     steps = int(round(duration_s / body.period_s))
     alt = OUTPUT_FIELDS.index("altitude_m")
     wall0 = time.perf_counter()
+    failure = ""
     with interpreted_until_compiled():  # the RK4 stages: same bits, no compiler to load for a body alone
         s = body.initial_state()
         out = body.output(0.0, s)
         rows = [out]
         status = "completed"
-        for k in range(steps):
-            before = out[alt]
-            s, out = body.step(k * body.period_s, s)
-            ground = out[alt] < 0.0 <= before
-            if (k + 1) % record_every == 0 or k == steps - 1 or ground:
-                rows.append(out)
-            if ground:
-                status = "ground"
-                break
-    return BodyFlight(np.array(rows, dtype=float), status, s, time.perf_counter() - wall0)
+        with np.errstate(all="ignore"):  # a diverging state is caught below, by value
+            for k in range(steps):
+                before = out[alt]
+                t = k * body.period_s
+                try:
+                    s_next, out_next = body.step(t, s)
+                    finite = bool(np.all(np.isfinite(s_next)) and np.all(np.isfinite(out_next)))
+                except (ArithmeticError, ValueError) as exc:  # e.g. a square root of a negative rounding error
+                    finite, exc_text = False, f" ({exc})"
+                else:
+                    exc_text = ""
+                if not finite:
+                    status = "diverged"
+                    failure = (f"the state is not finite after the step from t = {t:.6g} s{exc_text}: the body "
+                               f"diverged (body.step_s = {body.period_s:g} s too long for its motion?)")
+                    if rows[-1] is not out:
+                        rows.append(out)
+                    break
+                s, out = s_next, out_next
+                ground = out[alt] < 0.0 <= before
+                if (k + 1) % record_every == 0 or k == steps - 1 or ground:
+                    rows.append(out)
+                if ground:
+                    status = "ground"
+                    break
+    return BodyFlight(np.array(rows, dtype=float), status, s, time.perf_counter() - wall0, failure)
 
 
 def history_sidecar() -> str:
@@ -107,10 +128,14 @@ def history_sidecar() -> str:
 
 def summary_of(cfg: dict, flight: BodyFlight) -> dict:
     last = dict(zip(OUTPUT_FIELDS, (float(v) for v in flight.history[-1])))
-    return {"scenario": cfg["name"], "scenario_file": cfg.get("source"), "engine": Engine.BODY, "status": flight.status,
-            "earth": cfg["earth"]["model"], "sim_time_s": last["t"], "wall_time_s": flight.wall_time_s,
-            "final": {k: last[k] for k in ("latitude_deg", "longitude_deg", "altitude_m", "v_north", "v_east",
-                                           "v_down", "true_airspeed")}}
+    summary = {"scenario": cfg["name"], "scenario_file": cfg.get("source"), "engine": Engine.BODY,
+               "status": flight.status, "earth": cfg["earth"]["model"], "sim_time_s": last["t"],
+               "wall_time_s": flight.wall_time_s,
+               "final": {k: last[k] for k in ("latitude_deg", "longitude_deg", "altitude_m", "v_north", "v_east",
+                                              "v_down", "true_airspeed")}}
+    if flight.failure:
+        summary["failure"] = flight.failure
+    return summary
 
 
 def write_body_run(run_dir: Path, cfg: dict, flight: BodyFlight) -> dict:

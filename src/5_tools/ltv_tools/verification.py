@@ -133,6 +133,9 @@ def read_reference(path: Path) -> dict[str, np.ndarray]:
                 data[i, j] = float(v)
             except ValueError:
                 pass
+    time = data[:, head.index("time")]
+    if not np.all(np.isfinite(time)) or np.any(np.diff(time) <= 0.0):
+        raise ReferenceError(f"{path}: its 'time' column is not a finite, strictly increasing sequence of numbers")
     return {h: data[:, j] for j, h in enumerate(head)}
 
 

@@ -118,8 +118,8 @@ class FlightResult:
     @property
     def exit_code(self) -> ExitCode:
         """The exit code of ``ltv run`` for this flight: OK landed, FAILED not landed, INTERRUPTED (Ctrl-C)."""
-        if self.summary.get("engine") == Engine.BODY:  # a generic body flies its duration: nothing to miss
-            return ExitCode.OK
+        if self.summary.get("engine") == Engine.BODY:  # a generic body flies its duration, unless it diverged
+            return ExitCode.FAILED if self.status == "diverged" else ExitCode.OK
         if self.status == "interrupted":
             return ExitCode.INTERRUPTED
         if self.status == "aborted":
@@ -616,6 +616,26 @@ BODY_ENGINE_ONLY = ("the ROS graph's nodes and contract topics carry the LTV's s
 """Why a generic rigid body is not flown through the ROS graph."""
 
 
+def refuse_body(cfg: dict, command: str) -> None:
+    """Refuse a scenario of a generic rigid body for a command that flies or analyses the LTV.
+
+    Parameters
+    ----------
+    cfg : dict
+        A resolved scenario.
+    command : str
+        What would fly or analyse it, for the message (e.g. ``"ltv mc"``).
+
+    Raises
+    ------
+    ScenarioError
+        When ``body.enabled`` is true.
+    """
+    if cfg["body"]["enabled"]:
+        raise ScenarioError(f"body.enabled: true: {command} flies or analyses the LTV (its engine, GNC and mission); "
+                            "a generic rigid body is flown by ltv run and compared by ltv verify")
+
+
 def _fly_body(cfg: dict, engine: Engine | str | None, out: str | Path | None, *, gnc: str, gnc_cmd: str | None,
               mode: RunMode, disperse: bool) -> FlightResult:
     """A generic rigid body (``body.enabled``): flown alone in this process by :mod:`ltv_engines.body`."""
@@ -708,6 +728,7 @@ def campaign(scenario: str | Path | Mapping[str, Any], runs: int, seed: int = 0,
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
         raise ScenarioError(f"workers: expected a whole number >= 1, got {workers!r}")
     cfg = resolve_scenario(scenario, overrides)
+    refuse_body(cfg, "a campaign")
     seed = _check_seed(seed)
     from ltv_engines.summary import default_run_dir
 

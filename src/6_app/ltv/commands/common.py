@@ -27,7 +27,8 @@ REFUSED_ROW = (EXIT_REFUSED, ("the planner refuses the mission: valid input, bey
 INTERRUPTED_ROW = (EXIT_INTERRUPTED, "interrupted (Ctrl-C)")
 FLIGHT_EXIT_HELP = exit_codes_help(
     (EXIT_OK, "the flight landed; every --assert holds"),
-    (EXIT_FAILED, "the flight did not land (crashed, fuel exhausted, timeout, a node died) or a failed --assert"),
+    (EXIT_FAILED, "the flight did not land (crashed, fuel exhausted, timeout, a node died), a generic body's state "
+                   "diverged, or a failed --assert"),
     BAD_INPUT_ROW, REFUSED_ROW, (EXIT_INTERRUPTED, "interrupted (Ctrl-C); the recording is closed and complete"))
 DONE_EXIT_HELP = exit_codes_help((EXIT_OK, "done"), BAD_INPUT_ROW)
 """The table of a command that flies nothing and judges nothing: it does its work or refuses the input."""
@@ -36,6 +37,36 @@ EXIT_CODES_HELP = exit_codes_help(
     (EXIT_FAILED, "a flight that did not land, a failed --assert, a check that failed (each command's --help)"),
     BAD_INPUT_ROW, REFUSED_ROW, INTERRUPTED_ROW)
 """The table of ``ltv --help``: every code, each command's --help says which of them it uses."""
+
+def load_vehicle_scenario(path, set_values: list[str] | None, command: str) -> dict:
+    """The scenario of a command that flies or analyses the LTV, validated; a generic body is refused.
+
+    Parameters
+    ----------
+    path : str or Path
+        The scenario file.
+    set_values : list of str or None
+        The command's ``--set`` items.
+    command : str
+        The command's name, for the message (e.g. ``"ltv mc"``).
+
+    Returns
+    -------
+    dict
+        The resolved scenario.
+
+    Raises
+    ------
+    ScenarioError
+        A bad scenario, or one that describes a generic rigid body (``body.enabled: true``).
+    """
+    from ltv.api import refuse_body
+    from ltv_assembly.scenario import load
+
+    cfg = load(path, parse_set(set_values))
+    refuse_body(cfg, command)
+    return cfg
+
 
 def choices(members) -> list[str]:
     """An argparse ``choices`` list of enum members (``ltv_assembly.names``): their plain values in

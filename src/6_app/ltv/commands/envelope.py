@@ -8,9 +8,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ltv_assembly.scenario import load
-
-from .common import BAD_INPUT_ROW, EXIT_OK, EXIT_REFUSED, SET_HELP, exit_codes_help, parse_set
+from .common import BAD_INPUT_ROW, EXIT_OK, EXIT_REFUSED, SET_HELP, exit_codes_help, load_vehicle_scenario
 
 
 def cmd_envelope(args) -> int:
@@ -18,7 +16,7 @@ def cmd_envelope(args) -> int:
     from ltv_plant.mission import MissionKind
     from ltv_tools import envelope as env
 
-    cfg = load(args.scenario, parse_set(args.set))
+    cfg = load_vehicle_scenario(args.scenario, args.set, "ltv envelope")
     from ltv_assembly.planning import vehicle_check
 
     vehicle_check(cfg, force=args.force)  # a vehicle that cannot lift off has no envelope: exit 2

@@ -7,9 +7,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ltv_assembly.scenario import ScenarioError, load
+from ltv_assembly.scenario import ScenarioError
 
-from .common import EXIT_OK, parse_set
+from .common import EXIT_OK, load_vehicle_scenario
 
 
 def _base(items) -> dict:
@@ -28,7 +28,7 @@ def cmd_fault_sweep(args) -> int:
     from ltv_engines.summary import default_run_dir
     from ltv_tools import envelope as env, fault_sweep as fs
 
-    cfg = load(args.scenario, parse_set(args.set))
+    cfg = load_vehicle_scenario(args.scenario, args.set, "ltv fault-sweep")
     values = env.parse_list(args.values, "values")
     phases = [p.strip() for p in args.phases.split(",")] if args.phases else None
     base = _base(args.with_)

@@ -32,9 +32,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ltv_assembly.scenario import load
-
-from .common import BAD_INPUT_ROW, EXIT_FAILED, EXIT_OK, SET_HELP, exit_codes_help, parse_set
+from .common import BAD_INPUT_ROW, EXIT_FAILED, EXIT_OK, SET_HELP, exit_codes_help, load_vehicle_scenario
 
 LOOPS = ("open", "paper", "lqr", "lqr_pointwise", "paper_actuators", "lqr_actuators")
 PAPER_FIGURES = {"vertical": (9, 10), "lateral": (11, 12), "horizontal": (17, 18)}
@@ -201,7 +199,7 @@ def cmd_linearize(args) -> int:
     from ltv_engines.inprocess import fly
     from ltv_gnc import lqr as L
 
-    cfg = load(args.scenario, parse_set(args.set))
+    cfg = load_vehicle_scenario(args.scenario, args.set, "ltv linearize")
     out = Path(args.out) if args.out else Path("runs") / f"{cfg['name']}-linearize"
     out.mkdir(parents=True, exist_ok=True)
     system, rngs = build(cfg)

@@ -5,7 +5,7 @@ import sys
 from pathlib import Path
 
 from ltv_assembly.names import CAMPAIGN_ENGINES, Engine
-from ltv_assembly.scenario import ScenarioError, load
+from ltv_assembly.scenario import ScenarioError
 
 from .common import (
     BAD_INPUT_ROW,
@@ -16,7 +16,7 @@ from .common import (
     SET_HELP,
     choices,
     exit_codes_help,
-    parse_set,
+    load_vehicle_scenario,
 )
 
 try:  # the CI gates (ltv/gates.py) are optional
@@ -30,7 +30,7 @@ def cmd_mc(args) -> int:
     from ltv_tools import campaigns as mc
 
     # Every argument is checked before anything is flown or written (exit 2, no folder).
-    cfg = load(args.scenario, parse_set(args.set))
+    cfg = load_vehicle_scenario(args.scenario, args.set, "ltv mc")
     from ltv_assembly.planning import check
 
     check(cfg, force=args.force)  # a mission beyond the nominal vehicle: exit 2, nothing flown or written

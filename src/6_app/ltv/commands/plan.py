@@ -12,10 +12,8 @@ from __future__ import annotations
 import json
 import sys
 
-from ltv_assembly.scenario import load
-
 from . import plan_optimal
-from .common import BAD_INPUT_ROW, EXIT_FAILED, EXIT_OK, EXIT_REFUSED, exit_codes_help, parse_set
+from .common import BAD_INPUT_ROW, EXIT_FAILED, EXIT_OK, EXIT_REFUSED, exit_codes_help, load_vehicle_scenario
 
 
 def cmd_plan(args) -> int:
@@ -23,7 +21,7 @@ def cmd_plan(args) -> int:
 
     if plan_optimal.optimal_requested(args):
         return plan_optimal.cmd_plan_optimal(args)
-    cfg = load(args.scenario, parse_set(args.set))
+    cfg = load_vehicle_scenario(args.scenario, args.set, "ltv plan")
     p = plan(cfg)  # the guidance the scenario flies (capability, paper or shaped; optimal: capability's)
     verdicts = diverts(cfg)  # which of its retargets each guidance flies
     if args.json:

@@ -23,9 +23,9 @@ import sys
 
 import numpy as np
 
-from ltv_assembly.scenario import ScenarioError, load
+from ltv_assembly.scenario import ScenarioError
 
-from .common import EXIT_FAILED, EXIT_OK, EXIT_REFUSED, parse_set
+from .common import EXIT_FAILED, EXIT_OK, EXIT_REFUSED, load_vehicle_scenario
 
 PHASES = ("descent", "braking")
 OPTIONS = {  # the solver's parameter -> the option that sets it
@@ -180,7 +180,7 @@ def cmd_plan_optimal(args) -> int:
     )
     from ltv_plant.mission import MissionKind
 
-    cfg = load(args.scenario, parse_set(args.set))
+    cfg = load_vehicle_scenario(args.scenario, args.set, "ltv plan --optimal")
     model = nominal_model(cfg)
     ms = cfg["mission"]
     target = np.array([ms["distance_m"] if ms["kind"] == MissionKind.HORIZONTAL else 0.0, 0.0, ms["lateral_target_m"]])

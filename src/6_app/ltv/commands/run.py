@@ -109,7 +109,8 @@ def run_body(args) -> int:
 def body_line(summary: dict) -> str:
     """The line ``ltv run`` prints about a body's flight (summary.json ``final``)."""
     f = summary["final"]
-    end = "flew its duration" if summary["status"] == "completed" else "reached the ground (altitude 0)"
+    end = {"completed": "flew its duration", "ground": "reached the ground (altitude 0)"}.get(
+        summary["status"], f"stopped: {summary.get('failure', '')}")
     return (f"{summary['status']}: {end} at t = {summary['sim_time_s']:.2f} s on the {summary['earth']} Earth: "
             f"latitude {f['latitude_deg']:.6f} deg, longitude {f['longitude_deg']:.6f} deg, altitude "
             f"{f['altitude_m']:.2f} m, velocity N/E/D {f['v_north']:.3f}/{f['v_east']:.3f}/{f['v_down']:.3f} m/s, "

@@ -25,9 +25,9 @@ import math
 import textwrap
 from pathlib import Path
 
-from ltv_assembly.scenario import ScenarioError, load
+from ltv_assembly.scenario import ScenarioError
 
-from .common import EXIT_OK, SCENARIO_HELP, SET_HELP, parse_set
+from .common import EXIT_OK, SCENARIO_HELP, SET_HELP, load_vehicle_scenario
 
 DEFAULT_PRESET = "stim300"
 MIN_DURATION_S = 20.0
@@ -116,7 +116,7 @@ def cmd_sensors(args) -> int:
 
     from ltv_plant.flight_sensors.allan import static_imu_allan
 
-    cfg = load(args.scenario, parse_set(args.set))
+    cfg = load_vehicle_scenario(args.scenario, args.set, "ltv sensors")
     spec, source = imu_spec(cfg, args.preset)
     if args.rate is not None:
         spec = dataclasses.replace(spec, rate_hz=args.rate)

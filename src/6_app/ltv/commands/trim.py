@@ -7,9 +7,7 @@ import sys
 import textwrap
 from pathlib import Path
 
-from ltv_assembly.scenario import load
-
-from .common import EXIT_OK, SCENARIO_HELP, SET_HELP, parse_set
+from .common import EXIT_OK, SCENARIO_HELP, SET_HELP, load_vehicle_scenario
 
 
 def cmd_trim(args) -> int:
@@ -17,7 +15,7 @@ def cmd_trim(args) -> int:
     from ltv_gnc.trim import solve_trim
     from ltv_plant.mission import MissionKind
 
-    cfg = load(args.scenario, parse_set(args.set))
+    cfg = load_vehicle_scenario(args.scenario, args.set, "ltv trim")
     model, ms = nominal_model(cfg), mission(cfg)
     veh = model.vehicle
     points = [("ascent", 0.0, ms.speed_mps), ("descent", 0.0, -ms.speed_mps), ("braking", 0.0, -ms.braking_speed_mps)]

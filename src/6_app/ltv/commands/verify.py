@@ -22,8 +22,9 @@ DEFAULT_SCENARIOS = "scenarios/verify/nesc_*.yaml"
 
 EXIT_HELP = """exit codes:
   0    every signal of every case within the reference tools' spread
-  1    a signal outside it (the table says which)
-  2    bad input: a scenario that is not a valid body scenario, no reference data for a case (nothing is flown)"""
+  1    a signal outside it (the table says which), or a case whose flight diverged (not compared)
+  2    bad input: a scenario that is not a valid body scenario, no or unreadable reference data for a case
+       (nothing is flown)"""
 
 
 def cmd_verify(args) -> int:
@@ -34,24 +35,33 @@ def cmd_verify(args) -> int:
     if not paths:
         raise ScenarioError(f"no scenario given and none matches {DEFAULT_SCENARIOS}")
     overrides = parse_set(args.set)
-    cases = []
-    for path in paths:  # every input checked before anything is flown
+    cases, missing = [], []
+    for path in paths:  # every input checked before anything is flown, the reference files read too
         cfg = load(path, overrides)
         if not cfg["body"]["enabled"]:
             raise ScenarioError(f"{path}: body.enabled: false; ltv verify flies generic bodies (body.enabled: true)")
         try:
             case = cfg["body"]["check_case"] or ver.case_of(cfg["name"])
             files = ver.reference_files(Path(args.reference), case)
+            for f in files:
+                ver.read_reference(f)
         except ver.ReferenceError as exc:
-            raise ScenarioError(f"{path}: {exc}") from None
+            missing.append(f"{path}: {exc}")
+            continue
         cases.append((cfg, case, files))
+    if missing:
+        raise ScenarioError("; ".join(missing))
     stamp = datetime.now(timezone.utc).strftime("%Y%m%dT%H%M%SZ")
     out_root = Path(args.out) if args.out else Path("runs") / f"verify-{stamp}"
-    results, plots = [], {}
+    results, plots, diverged = [], {}, []
     for cfg, case, files in cases:
         flight = fly_body(body_from_config(cfg), cfg["body"]["duration_s"], cfg["run"]["record_every"])
         run_dir = out_root / cfg["name"]
         write_body_run(run_dir, cfg, flight)
+        if flight.status == "diverged":
+            print(f"# {cfg['name']}: not compared: {flight.failure}; run folder {run_dir}\n")
+            diverged.append(cfg["name"])
+            continue
         history = {n: flight.column(n) for n in ("t",) + tuple(s.ours for s in ver.SIGNALS)}
         result = ver.compare_case(case, cfg["name"], history, files)
         results.append(result)
@@ -67,11 +77,19 @@ def cmd_verify(args) -> int:
         table.write_text(ver.markdown_table(results, rel, "ltv verify --reference " + Path(args.reference).as_posix()))
         print(f"# table: {table}")
     bad = [(r.scenario, s.signal.key) for r in results for s in r.signals if not s.ok]
-    if bad:
-        print("out of bound: " + ", ".join(f"{c} {k}" for c, k in bad), file=sys.stderr)
+    if bad or diverged:
+        if bad:
+            print("out of bound: " + ", ".join(f"{c} {k}" for c, k in bad), file=sys.stderr)
+        if diverged:
+            print("diverged (not compared): " + ", ".join(diverged), file=sys.stderr)
         return EXIT_FAILED
-    print(f"# all {sum(len(r.signals) for r in results)} signals of {len(results)} case(s) within the reference "
-          "tools' spread")
+    excepted = [(r.case, s.signal.key) for r in results for s in r.signals if s.ours_pct > s.bound_pct]
+    line = (f"# all {sum(len(r.signals) for r in results)} signals of {len(results)} case(s) within the reference "
+            "tools' spread")
+    if excepted:
+        line += (f", {len(excepted)} of them as measured, explained exceptions within the tools' leave-one-out "
+                 f"spread ({', '.join(f'{c} {k}' for c, k in excepted)}: docs/verification.md)")
+    print(line)
     return EXIT_OK
 
 
