@@ -52,6 +52,16 @@ def test_yaml_merge_keys_are_not_duplicates():
 
     data = safe_yaml("base: &m {a: 1, b: 2}\nuse:\n  <<: *m\n  a: 3\n", "merge")
     assert data["use"] == {"a": 3, "b": 2}
+    data = safe_yaml("a: &a {x: 1}\nb: &b {y: 2}\nuse:\n  <<: [*a, *b]\n", "merge")
+    assert data["use"] == {"x": 1, "y": 2}
+
+
+def test_a_merge_key_given_twice_is_refused():
+    """Two ``<<`` in one mapping: YAML keeps one of them silently, as with any key given twice."""
+    from ltv_assembly.scenario import ScenarioError, safe_yaml
+
+    with pytest.raises(ScenarioError, match=r"line 5: duplicate merge key '<<' \(first given at line 4\)"):
+        safe_yaml("a: &a {x: 1}\nb: &b {x: 2}\nuse:\n  <<: *a\n  <<: *b\n", "merge")
 
 
 @pytest.mark.parametrize("value, near", [("25.00000001", "50, 25, 16.667"), ("24.999999999", "50, 25, 16.667"),
@@ -88,6 +98,11 @@ def test_a_rate_of_exactly_plant_hz_over_n_is_accepted():
     ("'unbalanced", "not a shell command line"),
     ("exec", "names no program"),
     ("FOO=1 > /dev/null", "names no program"),
+    ("exec python examples/external_gnc/simple_gnc.py (", "not valid /bin/sh syntax"),
+    ("if then fi", "not valid /bin/sh syntax"),
+    ("exec python examples/external_gnc/simple_gnc.py &&", "not valid /bin/sh syntax"),
+    ("./examples", "./examples: a folder, not a program"),
+    ("bash no_such_gnc.sh", "no_such_gnc.sh: no such file (the script bash would run)"),
 ])
 def test_a_gnc_command_that_cannot_start_is_refused_before_the_run(tmp_path, cmd, named):
     out = tmp_path / "run"
@@ -97,12 +112,14 @@ def test_a_gnc_command_that_cannot_start_is_refused_before_the_run(tmp_path, cmd
 
 def test_a_gnc_that_starts_and_exits_before_the_flight_is_named_with_its_code(tmp_path):
     """A GNC that starts but exits before the flight begins: the run fails (exit 1) naming the node, its
-    exit code and that the flight had not begun (the plant's clock never moved)."""
+    exit code and that no status of it came (the orchestrator reads the flight's time from the GNC's status, so
+    without one it says what it cannot tell: not begun, or a GNC that publishes no status)."""
     out = tmp_path / "run"
     p = ltv("run", CASE1, "--gnc-cmd", "sh -c 'exit 3'", "--out", out, "--gnc-wait", "60")
     assert p.returncode == 1, p.stdout + p.stderr
     assert "Traceback" not in p.stderr
-    assert "node 'gnc_external' exited with code 3 before the flight began" in p.stdout + p.stderr
+    assert ("node 'gnc_external' exited with code 3 before its first /ltv/gnc/status message (the flight had not "
+            "begun, or this GNC publishes no status)") in p.stdout + p.stderr
 
 
 def test_gnc_commands_that_can_start_pass_the_check():

@@ -269,11 +269,35 @@ def test_cli_exit_codes(tmp_path, capsys):
     ["--assert", "landing_eror_m<=0.5"],  # unknown path: before the flight
     ["--set", "mission.nope=1"],  # bad scenario key
     ["--gnc-cmd", "python gnc.py"],  # needs --engine ros
+    ["--assert", "touchdown<=2"],  # a mapping, not a value
+    ["--assert", "faults_never_acted>=0"],  # a list
+    ["--junit", "."],  # a folder
 ])
 def test_cli_bad_input_flies_nothing(tmp_path, extra, capsys):
     out = tmp_path / "run"
     assert ltv(CASE1, "--engine", "inprocess", "--quiet", "--out", str(out), *extra) == 2
     assert not out.exists()
+
+
+@pytest.mark.parametrize("extra, said", [
+    (["--assert", "landing_eror_m<=0.5"], "did you mean landing_error_m"),
+    (["--assert", "landing_error_m<=0.5"], "unknown path 'landing_error_m'"),  # a run's path: mc has its max
+    (["--junit", "."], "--junit .: a folder"),
+])
+def test_mc_gates_are_checked_before_the_campaign(tmp_path, extra, said, capsys):
+    out = tmp_path / "mc"
+    assert main(["mc", CASE1, "--runs", "2", "--out", str(out), *extra]) == 2
+    assert said in capsys.readouterr().err
+    assert not out.exists()
+
+
+def test_the_campaign_gate_paths_are_the_gated_values():
+    from ltv_tools.campaigns import GATE_PATHS, gate_values
+
+    stats = {"mean": 1.0, "std": 0.1, "min": 0.5, "max": 1.5}
+    summary = {"scenario": "s", "runs": 3, "failures": 0, "landed": 3, "wall_time_s": 1.0, "T": stats, "V": stats,
+               "X": stats, "Z": stats, "landing_error_m": stats, "max_accel_mps2": stats}
+    assert set(gate_values(summary)) == set(GATE_PATHS)
 
 
 def test_cli_landed_exit_0(tmp_path, capsys):
@@ -303,5 +327,10 @@ def test_known_paths_cover_a_real_summary(landed_run):
     """Every field of a real summary.json passes the pre-flight path check (RUN_SUMMARY_PATHS is up to date)."""
     _, out, _ = landed_run
     summary = json.loads((out / "summary.json").read_text())
+    from ltv_tools.reports.gates import MAPPING_PATHS
+
     paths = [p for p in flatten(summary) if p.replace(".", "").replace("_", "").isalnum()]
-    assert unknown_paths([Assertion(p, "<=", 0.0, f"{p}<=0") for p in paths], RUN_SUMMARY_PATHS) == []
+    values = [p for p in paths if p not in MAPPING_PATHS]
+    assert unknown_paths([Assertion(p, "<=", 0.0, f"{p}<=0") for p in values], RUN_SUMMARY_PATHS) == []
+    for p in set(paths) - set(values):  # an empty mapping or list, or none: refused as a gate's value
+        assert lookup(summary, p) in (None, [], {}), p

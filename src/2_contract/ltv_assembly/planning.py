@@ -81,7 +81,9 @@ def check(cfg: dict, force: bool = False) -> Plan:
 def verdict_line(cfg: dict, p: Plan, force: bool = False) -> str:
     """The one line ``ltv run`` prints about the plan of the mission it flies."""
     if gated(cfg):
-        return f"plan: {'feasible' if p.feasible else 'REFUSED (--force)'}: {p.reason}"
+        what = ("plan (the capability guidance up to the optimal descent, which ltv plan --optimal plans)"
+                if cfg["mission"].get("guidance") == GuidanceKind.OPTIMAL else "plan")
+        return f"{what}: {'feasible' if p.feasible else 'REFUSED (--force)'}: {p.reason}"
     return (f"plan ({p.guidance} guidance, not checked before flying): "
             f"{'predicts a landing' if p.feasible else 'predicts NO landing'}: {p.reason}")
 

@@ -91,9 +91,15 @@ class _BoundedLoader(yaml.SafeLoader):
         """A key given twice in one mapping is refused (YAML would keep the last one, silently)."""
         if isinstance(node, yaml.MappingNode):
             first: dict = {}
+            merge_line = None
             for key_node, _value in node.value:
-                if key_node.tag == "tag:yaml.org,2002:merge":
-                    continue  # '<<: *anchor' merges are YAML's own overriding
+                if key_node.tag == "tag:yaml.org,2002:merge":  # '<<: *anchor' merges are YAML's own overriding
+                    here = key_node.start_mark.line + 1
+                    if merge_line is not None:
+                        raise ScenarioError(f"line {here}: duplicate merge key '<<' (first given at line "
+                                            f"{merge_line}); merge several mappings with one '<<: [*a, *b]'")
+                    merge_line = here
+                    continue
                 key = self.construct_object(key_node, deep=True)
                 here = key_node.start_mark.line + 1
                 try:

@@ -429,7 +429,12 @@ def _watch(procs: dict, result: GraphResult, progress, monitor, t0: float, optio
                 result.failed_node = name
                 when = ""
                 if monitor is not None:
-                    when = " during the flight" if monitor.info.get("t", 0.0) > 0 else " before the flight began"
+                    if monitor.info.get("phase") is None:  # no status message of the GNC's came: no clock to read
+                        when = (" before its first /ltv/gnc/status message (the flight had not begun, or this "
+                                "GNC publishes no status)")
+                    else:
+                        when = (f" during the flight (its last status at t = {monitor.info['t']:.2f} s)"
+                                if monitor.info.get("t", 0.0) > 0 else " before the flight began")
                 result.failure = f"node '{name}' exited with code {c}{when}"
                 return
         if monitor is not None:

@@ -22,6 +22,7 @@ BUILTINS = {".", ":", "[", "alias", "break", "case", "cd", "continue", "do", "do
 WRAPPERS = {"exec", "command", "nohup", "env", "nice", "time", "setsid"}
 """Words that run the next one: the program is the word after them (and their options)."""
 PYTHON = re.compile(r"python[0-9.]*$")
+SHELLS = {"sh", "bash", "dash", "zsh", "ksh"}
 
 
 def _simple_commands(tokens: list[str]):
@@ -68,6 +69,9 @@ def gnc_command_problem(line: str, cwd: str | Path | None = None) -> str | None:
         tokens = list(lexer)
     except ValueError as exc:
         return f"not a shell command line: {exc}"
+    syntax = _shell_syntax_error(line)
+    if syntax:
+        return f"not valid /bin/sh syntax: {syntax}"
     where = Path(cwd or os.getcwd())
     named = False  # a program word found in some simple command
     for words in _simple_commands(tokens):
@@ -81,17 +85,47 @@ def gnc_command_problem(line: str, cwd: str | Path | None = None) -> str | None:
             continue
         if "/" in prog:
             path = where / prog
+            if path.is_dir():
+                return f"{prog}: a folder, not a program"
             if not path.is_file():
                 return f"{prog}: no such file"
             if not os.access(path, os.X_OK):
                 return f"{prog}: not executable (chmod +x, or run it with its interpreter)"
         elif shutil.which(prog) is None:
             return f"{prog}: command not found (not a program on PATH)"
-        script = _python_script(args) if PYTHON.match(Path(prog).name) else None
-        if script is not None and not any(c in script for c in "$`*?[~") and not (where / script).is_file():
-            return f"{script}: no such file (the script {Path(prog).name} would run)"
+        name = Path(prog).name
+        script = _python_script(args) if PYTHON.match(name) else _shell_script(args) if name in SHELLS else None
+        if script is not None and not any(c in script for c in "$`*?[~"):
+            if (where / script).is_dir():
+                return f"{script}: a folder, not a script (the script {name} would run)"
+            if not (where / script).is_file():
+                return f"{script}: no such file (the script {name} would run)"
     if not named:
         return "names no program to run (only assignments, redirections or wrappers such as exec)"
+    return None
+
+
+def _shell_syntax_error(line: str) -> str | None:
+    """The first line of ``/bin/sh -n``'s complaint about ``line`` (read, not run), or None."""
+    import subprocess
+
+    try:
+        p = subprocess.run(["/bin/sh", "-n", "-c", line], capture_output=True, text=True, timeout=10,
+                           stdin=subprocess.DEVNULL)
+    except (OSError, subprocess.TimeoutExpired):
+        return None  # no shell to ask: the run will tell
+    if p.returncode == 0:
+        return None
+    return (p.stderr.strip().splitlines() or [f"exit {p.returncode}"])[-1][:200]
+
+
+def _shell_script(args: list[str]) -> str | None:
+    """The script of ``sh [options] SCRIPT ...``; None for ``-c`` or none given."""
+    for a in args:
+        if a == "-c" or (a.startswith("-") and "c" in a[1:] and not a.startswith("--")):
+            return None
+        if not a.startswith("-") and not a.startswith("+"):
+            return a
     return None
 
 

@@ -27,9 +27,16 @@ from .members import (
 )
 from .progress import Progress
 from .rows import MemberStream, columns_of, read_rows, rows_csv
-from .statistics import gate_values, small_campaign_warning, summarise_campaign, summarise_columns, table_markdown
+from .statistics import (
+                      GATE_PATHS,
+                      gate_values,
+                      small_campaign_warning,
+                      summarise_campaign,
+                      summarise_columns,
+                      table_markdown,
+)
 
-__all__ = ["BEAM_MEMBERS", "MAX_CAMPAIGN_SEED", "MAX_RUNS", "ROW_FIELDS", "SEED_RULE", "TRAJECTORY_EVERY",
+__all__ = ["BEAM_MEMBERS", "GATE_PATHS", "MAX_CAMPAIGN_SEED", "MAX_RUNS", "ROW_FIELDS", "SEED_RULE", "TRAJECTORY_EVERY",
            "CampaignError", "MemberStream", "Progress", "WorkerError", "campaign_config", "check_arguments",
            "columns_of", "connect", "fly_chunk", "fly_only", "forking_available", "gate_values", "load_trajectories",
            "member_seed", "read_rows", "rows_csv", "run_campaign", "small_campaign_warning", "summarise_campaign",

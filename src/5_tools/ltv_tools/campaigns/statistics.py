@@ -125,12 +125,20 @@ def summarise_columns(cfg: dict, cols: dict[str, np.ndarray], seed: int, engine:
     return summary
 
 
+GATE_STATS = ("mean", "std", "min", "max")
+"""The statistics of each gated column (:func:`gate_values`)."""
+GATE_PATHS = ("scenario", "runs", "failures", "landed", "wall_time_s",
+              *(f"{key}.{stat}" for key in (*STATS_KEYS, "landing_error_m", "max_accel_mps2") for stat in GATE_STATS),
+              *(f"descent_propellant_ratio.{stat}" for stat in ("mean", *(f"p{q}" for q in PERCENTILES), "max")))
+"""The paths ``ltv mc --assert`` may name: the keys of :func:`gate_values`."""
+
+
 def gate_values(summary: dict) -> dict:
-    """The flat statistics the CI gates see (``--assert 'X.std<=0.3'``)."""
+    """The flat statistics the CI gates see (``--assert 'X.std<=0.3'``); their keys are :data:`GATE_PATHS`."""
     v: dict[str, Any] = {"scenario": summary["scenario"], "runs": summary["runs"], "failures": summary["failures"],
                          "landed": summary["landed"], "wall_time_s": summary.get("wall_time_s")}
     for key in (*STATS_KEYS, "landing_error_m", "max_accel_mps2"):
-        for stat in ("mean", "std", "min", "max"):
+        for stat in GATE_STATS:
             v[f"{key}.{stat}"] = summary[key][stat]
     ratio = (summary.get("descent") or {}).get("descent_propellant_ratio") or {}
     for stat in ("mean", *(f"p{q}" for q in PERCENTILES), "max"):

@@ -29,6 +29,7 @@ import re
 import sys
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 from ltv_assembly.names import ExitCode
@@ -36,7 +37,7 @@ from ltv_assembly.names import ExitCode
 from .junit import TestCase, TestSuite, write_junit
 
 __all__ = ["Assertion", "GateError", "GateResult", "add_gate_arguments", "apply_gates", "evaluate", "lookup",
-           "parse_assertion", "unknown_paths", "RUN_SUMMARY_PATHS"]
+           "parse_assertion", "unknown_paths", "gate_argument_problems", "RUN_SUMMARY_PATHS", "MAPPING_PATHS"]
 
 OPS = {"<=": operator.le, "<": operator.lt, ">=": operator.ge, ">": operator.gt, "==": operator.eq,
        "!=": operator.ne}
@@ -71,6 +72,13 @@ RUN_SUMMARY_PATHS = (
     "realtime.commands_late", "realtime.gnc_inputs_late", "realtime.command_latency.*",
 )
 """The paths of a ``summary.json`` of ``ltv run`` (``.*``: any key below)."""
+
+MAPPING_PATHS = frozenset({
+    "touchdown", "target", "dispersion", "descent_yardstick", "impact", "intrusion", "rejected_kinds",
+    "foreign_messages", "foreign_publishers", "extra_subscribers", "endpoints", "faults", "faults_never_acted",
+    "recorded_sync_messages", "handshake", "ready_received", "exit_codes", "rejected_messages", "recorded_messages",
+    "timing", "realtime.command_latency"})
+"""Paths of :data:`RUN_SUMMARY_PATHS` that hold a mapping or a list: not a value a gate compares."""
 
 
 class GateError(ValueError):
@@ -152,13 +160,15 @@ def _assertion_arg(text: str) -> Assertion:
         raise argparse.ArgumentTypeError(str(exc)) from None
 
 
-def add_gate_arguments(parser: argparse.ArgumentParser) -> None:
-    """Add ``--assert EXPR`` (repeatable; validated at parse time, exit 2) and ``--junit FILE`` to ``parser``."""
+def add_gate_arguments(parser: argparse.ArgumentParser,
+                       examples: str = "'landing_error_m<=0.5', 'touchdown.speed_mps<=2'") -> None:
+    """Add ``--assert EXPR`` (repeatable; validated at parse time, exit 2) and ``--junit FILE`` to ``parser``;
+    ``examples`` are valid assertions of the command, for its help.
+    """
     g = parser.add_argument_group("CI gates")
     g.add_argument("--assert", dest="assertions", action="append", type=_assertion_arg, metavar="EXPR",
                    help="fail (exit 1) unless EXPR holds; EXPR is PATH OP NUMBER with OP one of <= < >= > == != "
-                        "and PATH a dotted path into the results, e.g. 'landing_error_m<=0.5', "
-                        "'touchdown.speed_mps<=2'; repeatable")
+                        f"and PATH a dotted path into the results, e.g. {examples}; repeatable")
     g.add_argument("--junit", metavar="FILE", help="write a JUnit XML report, one test case per --assert")
 
 
@@ -253,6 +263,11 @@ def unknown_paths(assertions: Iterable[Assertion], known: Iterable[str] = RUN_SU
     prefixes = [k[:-2] for k in known if k.endswith(".*")]
     bad = []
     for a in assertions:
+        if a.path in MAPPING_PATHS and (a.path in exact or a.path in prefixes):
+            below = sorted(k for k in exact if k.startswith(a.path + "."))
+            bad.append(f"--assert {a.text!r}: {a.path!r} holds a mapping or a list, not a value; assert on one of "
+                       f"its fields" + (f", e.g. {', '.join(below[:4])}" if below else f" ({a.path}.NAME)"))
+            continue
         if a.path in exact or any(a.path.startswith(p + ".") for p in prefixes):
             continue
         close = difflib.get_close_matches(a.path, sorted(exact), n=3)
@@ -260,6 +275,17 @@ def unknown_paths(assertions: Iterable[Assertion], known: Iterable[str] = RUN_SU
                    + (f"; did you mean {' or '.join(close)}?" if close else
                       f"; known: {', '.join(sorted(exact)[:12])}, ... ({len(exact)} paths, see the docstring of "
                       "ltv_tools.reports.gates.RUN_SUMMARY_PATHS)"))
+    return bad
+
+
+def gate_argument_problems(args: argparse.Namespace, known: Iterable[str] = RUN_SUMMARY_PATHS) -> list[str]:
+    """What is wrong with ``--assert`` and ``--junit`` before anything is flown: paths not in ``known`` or that
+    hold a mapping (:func:`unknown_paths`), a ``--junit`` that names a folder.
+    """
+    bad = unknown_paths(getattr(args, "assertions", None) or [], known)
+    junit = getattr(args, "junit", None)
+    if junit and Path(junit).is_dir():
+        bad.append(f"--junit {junit}: a folder; give a file name (e.g. {Path(junit) / 'report.xml'})")
     return bad
 
 
@@ -366,6 +392,10 @@ def apply_gates(args: argparse.Namespace, values: Mapping[str, Any], suite: str,
         print(f"gates: {len(passed)}/{len(results)} passed" + (f": {shown}" if shown else ""))
     junit = getattr(args, "junit", None)
     if junit:
+        if Path(junit).is_dir():
+            print(f"error: --junit {junit}: a folder; give a file name (e.g. {Path(junit) / 'report.xml'})",
+                  file=sys.stderr)
+            return ExitCode.BAD_INPUT
         path = write_junit(junit, report_suite(results, values, suite))
         print(f"junit report: {path}")
     return ExitCode.OK if len(passed) == len(results) else ExitCode.FAILED

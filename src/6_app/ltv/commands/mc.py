@@ -33,12 +33,18 @@ def cmd_mc(args) -> int:
     cfg = load_vehicle_scenario(args.scenario, args.set, "ltv mc")
     from ltv_assembly.planning import check
 
-    check(cfg, force=args.force)  # a mission beyond the nominal vehicle: exit 2, nothing flown or written
+    check(cfg, force=args.force)  # a mission beyond the nominal vehicle: exit 3, nothing flown or written
     if args.engine == Engine.ROS or args.only is not None:  # --only flies its member through the graph
         from ltv.api import refuse_unclipped_on_the_graph
 
         refuse_unclipped_on_the_graph(cfg)
     mc.check_arguments(args.runs, args.seed, args.workers, args.batch_size, args.only, args.engine)
+    if args.only is None and apply_gates is not None:  # a typo in a gate costs no campaign
+        from ltv_tools.reports.gates import gate_argument_problems
+
+        bad = gate_argument_problems(args, mc.GATE_PATHS)
+        if bad:
+            raise ScenarioError("; ".join(bad))
     if args.scheduler and args.engine == Engine.ROS:
         raise ScenarioError("--scheduler: the ros engine flies its graphs on this machine; use --engine batch")
     if args.only is not None:
@@ -113,5 +119,6 @@ def add_parser(sub) -> None:
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--force", action="store_true", help="fly a mission the planner refuses (ltv plan)")
     if add_gate_arguments is not None:
-        add_gate_arguments(p)
+        add_gate_arguments(p, "'failures==0', 'V.mean<=1.1', 'landing_error_m.max<=0.5' (the paths: "
+                              "ltv_tools.campaigns.GATE_PATHS)")
     p.set_defaults(func=cmd_mc)

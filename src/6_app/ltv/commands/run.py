@@ -39,11 +39,11 @@ def _fix_rerun_scenario(args) -> None:
 
 def cmd_run(args) -> int:
     from ltv.api import fly
-    from ltv_tools.reports.gates import apply_gates, unknown_paths
+    from ltv_tools.reports.gates import apply_gates, gate_argument_problems
 
     _fix_rerun_scenario(args)
     assertions = getattr(args, "assertions", None) or []
-    bad = unknown_paths(assertions)  # a typo in a gate costs no flight
+    bad = gate_argument_problems(args)  # a typo in a gate costs no flight
     if bad:
         for message in bad:
             print(f"error: {message}", file=sys.stderr)
@@ -207,7 +207,7 @@ def add_parser(sub) -> None:
     r.add_argument("--no-recording", action="store_true",
                    help="inprocess engine: skip run.mcap (rebuilt from the history, it costs about twice the flight)")
     r.add_argument("--force", action="store_true",
-                   help="fly a mission the planner refuses (ltv plan): by default it exits 2 before flying")
+                   help="fly a mission the planner refuses (ltv plan): by default it exits 3 before flying")
     r.add_argument("--rerun", nargs="?", const="", metavar="OUT.rrd",
                    help="ros engine: record a Rerun visualisation live (default RUN_DIR/run.rrd)")
     r.add_argument("--serve", action="store_true",
