@@ -116,6 +116,25 @@ def test_with_full_thrust_below_the_lift_off_weight_plan_and_flight_agree(path, 
             assert p.flight_time_s == pytest.approx(s["touchdown"]["time_s"], rel=0.01)
 
 
+@pytest.mark.parametrize("path", [CASE1, CASE2])
+def test_with_sensor_noise_a_pad_burn_still_flies_as_planned(path):
+    """The same pad burns with the paper's sensor noise and its navigation filter: the accelerometer on the
+    pad senses the pad's reaction (1 g up, as a real one does), so the filter stays at rest while the engine
+    burns and the flight agrees with the planner's verdict for the nominal vehicle (lands, its touchdown
+    within 2 % of the planned time)."""
+    m0 = load(path)["vehicle"]["mass_initial_kg"]
+    for fraction in (0.85, 0.92, 0.97):
+        cfg = load(path, {"vehicle": {"thrust_max_n": fraction * m0 * G0}, "mission": dict(CAP),
+                          "sensors": {"enabled": True}})
+        p = plan(cfg)
+        s, _, _ = _flown_history(cfg)
+        landed_with_reserve = (s["status"] == "landed"
+                               and cfg["vehicle"]["propellant_kg"] - s["fuel_used_kg"] >= cfg["mission"]["propellant_reserve_kg"])
+        assert p.feasible == landed_with_reserve, (fraction, p.reason, s["status"], s["fuel_used_kg"])
+        if p.feasible:
+            assert s["touchdown"]["time_s"] == pytest.approx(p.flight_time_s, rel=0.02)
+
+
 def test_the_reserve_is_part_of_the_verdict():
     """Needing 32 kg of 70 kg lands with 38 kg left: a reserve of 40 kg refuses the same mission."""
     base = load(CASE1, {"mission": CAP})

@@ -556,3 +556,27 @@ def test_vehicle_defaults_are_the_papers_numbers():
     assert v.inertia_initial_kgm2 == INERTIA_FULL and v.inertia_final_kgm2 == INERTIA_DRY
     assert v.reference_area_m2 == pytest.approx(S_REF) and round(S_REF, 3) == 0.283
     assert v.mass_flow_max_kgps == pytest.approx(T0 / (ISP * G0), rel=1e-15)
+
+
+def test_an_accelerometer_on_the_pad_senses_the_pad_reaction():
+    """Thrust below the weight, the gimbal deflected: the pad holds the vehicle, so its acceleration is zero
+    and an accelerometer on it senses the specific force a - g = (0, g0, 0) in the local frame (1 g up,
+    A_I of eq. (3) into the body axes), not the thrust over the mass.  Once the engine lifts it, the
+    specific force is the thrust and aerodynamics over the mass again."""
+    plant = Plant()
+    state = plant.initial_state()  # y = 0.1 m: it settles onto the pad within the first second
+    u = Controls(0.5, 0.05, -0.03, 0.0)  # 600 N < 981 N, TVC deflected: a horizontal thrust component
+    held = []
+    while state.t < 3.0:
+        state, out = plant.step(state.t, state, u)
+        held.append((state.x[IDX["y"]], out))
+    y, out = held[-1]
+    assert y == 0.0 and out.accel_local == (0.0, 0.0, 0.0)
+    q = [state.x[IDX[k]] for k in ("q1", "q2", "q3", "q4")]
+    expected = np.array(a_i_eq3(*q)) @ np.array([0.0, G0, 0.0])
+    assert np.asarray(out.specific_force_body) == pytest.approx(expected, abs=1e-8)  # |q| = 1 to 1e-10
+    state, out = plant.step(state.t, state, Controls(1.0, 0.0, 0.0, 0.0))  # full thrust: 1200 N lifts it
+    while state.x[IDX["y"]] == 0.0:
+        state, out = plant.step(state.t, state, Controls(1.0, 0.0, 0.0, 0.0))
+    thrust_over_mass = out.thrust_n / state.x[IDX["mass"]]
+    assert out.specific_force_body[0] == pytest.approx(thrust_over_mass, rel=0.02)  # no aerodynamics to speak of

@@ -25,6 +25,10 @@ from .layout import (
     N_STATE,
     P_M_DRY,
     P_M_ON,
+    Q1,
+    Q2,
+    Q3,
+    Q4,
     RATE_P,
     RATE_Q,
     RATE_R,
@@ -35,6 +39,7 @@ from .layout import (
     Y,
 )
 from .motion import derivatives_of, loads_of, rk4_into, unfaulted_inputs, unfaulted_inputs_into
+from .quaternion import rotation_of
 
 
 @kernel
@@ -225,9 +230,15 @@ def output_of(x, stopped, u, p):
     """
     ld = loads_of(x, u, p)
     fx, fy, fz, thrust = ld[L_FORCE_X], ld[L_FORCE_Y], ld[L_FORCE_Z], ld[L_THRUST]
+    ax, ay, az = ld[L_ACCEL_X], ld[L_ACCEL_Y], ld[L_ACCEL_Z]
     if stopped:
-        return fx, fy, fz, 0.0 * ld[L_ACCEL_X], 0.0 * ld[L_ACCEL_Y], 0.0 * ld[L_ACCEL_Z], thrust
-    return fx, fy, fz, ld[L_ACCEL_X], ld[L_ACCEL_Y], ld[L_ACCEL_Z], thrust
+        if ay <= 0.0:  # held by the ground: its reaction cancels the acceleration, and an accelerometer senses it
+            a_i = rotation_of(x[Q1], x[Q2], x[Q3], x[Q4])  # eq. (3): body = A_I local
+            fx = fx - (a_i[0][0] * ax + a_i[0][1] * ay + a_i[0][2] * az)
+            fy = fy - (a_i[1][0] * ax + a_i[1][1] * ay + a_i[1][2] * az)
+            fz = fz - (a_i[2][0] * ax + a_i[2][1] * ay + a_i[2][2] * az)
+        return fx, fy, fz, 0.0 * ax, 0.0 * ay, 0.0 * az, thrust
+    return fx, fy, fz, ax, ay, az, thrust
 
 
 @kernel
