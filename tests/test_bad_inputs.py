@@ -214,3 +214,17 @@ def test_a_refused_mission_and_a_bad_input_have_distinct_codes(tmp_path):
     err = refused(ltv("run", CASE1, "--engine", "inprocess", *far, "--out", out), out, code=3)
     assert "refused by the planner" in err and "propellant" in err
     refused(ltv("run", CASE1, "--engine", "inprocess", "--set", "mission.altitude_m=abc", "--out", out), out, code=2)
+
+
+def test_a_set_key_given_twice_is_refused(tmp_path):
+    out = tmp_path / "run"
+    err = refused(ltv("run", CASE1, "--engine", "inprocess", "--set", "mission.speed_mps=5", "--set",
+                      "mission.speed_mps=6", "--out", out), out)
+    assert "--set mission.speed_mps: given twice" in err
+
+
+def test_keys_names_the_closest_section(capsys):
+    from ltv.cli import main
+
+    assert main(["keys", "vehicl"]) == 2
+    assert "no section 'vehicl'; did you mean 'vehicle'?" in capsys.readouterr().err

@@ -114,6 +114,8 @@ def parse_set(values: list[str]) -> dict:
         raw = item.split("=", 1)[1]
         section, sub = key.split(".", 1)
         value = safe_yaml(raw, f"--set {key}")
+        if sub in out.get(section, {}):
+            raise ScenarioError(f"--set {key}: given twice; give each key once")
         if isinstance(value, (dict, list)) and any(isinstance(v, (dict, list)) for v in
                                                    (value.values() if isinstance(value, dict) else value)):
             raise ScenarioError(f"--set {key}: {excerpt(value)}: a value is a number, a word or a flat list")

@@ -40,7 +40,10 @@ def cmd_keys(args) -> int:
     from ltv_assembly.scenario import SCHEMA
 
     if args.section and args.section not in SCHEMA:
-        print(f"error: no section {args.section!r}; sections: {', '.join(SCHEMA)}", file=sys.stderr)
+        from ltv_assembly.scenario import did_you_mean
+
+        hint = did_you_mean(args.section, SCHEMA) or ";"
+        print(f"error: no section {args.section!r}{hint} sections: {', '.join(SCHEMA)}", file=sys.stderr)
         return EXIT_BAD_INPUT
     table = rows(args.section)
     if args.json:
