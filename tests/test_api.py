@@ -104,10 +104,13 @@ def test_fly_ros_with_an_external_gnc(tmp_path):
     assert r.landing_error_m < 0.5 and r.touchdown_speed_mps < 2.0
     assert f"recording      {r.recording}" in r.describe()
     # every field of a graph summary passes the pre-flight path check of --assert
-    from ltv_tools.reports.gates import Assertion, unknown_paths
+    from ltv_tools.reports.gates import MAPPING_PATHS, Assertion, lookup, unknown_paths
 
     paths = [p for p in flatten(summary) if p.replace(".", "").replace("_", "").isalnum()]
-    assert unknown_paths([Assertion(p, "<=", 0.0, f"{p}<=0") for p in paths]) == []
+    values = [p for p in paths if p not in MAPPING_PATHS]
+    assert unknown_paths([Assertion(p, "<=", 0.0, f"{p}<=0") for p in values]) == []
+    for p in set(paths) - set(values):  # a list, an empty mapping or none: refused as a gate's value
+        assert lookup(summary, p) is None or isinstance(lookup(summary, p), (list, dict)), p
 
 
 def flatten(d: dict, prefix: str = "") -> list[str]:

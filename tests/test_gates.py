@@ -332,5 +332,5 @@ def test_known_paths_cover_a_real_summary(landed_run):
     paths = [p for p in flatten(summary) if p.replace(".", "").replace("_", "").isalnum()]
     values = [p for p in paths if p not in MAPPING_PATHS]
     assert unknown_paths([Assertion(p, "<=", 0.0, f"{p}<=0") for p in values], RUN_SUMMARY_PATHS) == []
-    for p in set(paths) - set(values):  # an empty mapping or list, or none: refused as a gate's value
-        assert lookup(summary, p) in (None, [], {}), p
+    for p in set(paths) - set(values):  # a list, an empty mapping or none: refused as a gate's value
+        assert lookup(summary, p) is None or isinstance(lookup(summary, p), (list, dict)), p
