@@ -536,7 +536,7 @@ def _earth_body_checks(cfg: dict, source: str) -> None:
     if abs(b["euler_deg"][1]) > 90.0:
         raise ScenarioError(f"{source}: body.euler_deg: pitch {b['euler_deg'][1]:g} is out of range; "
                             "allowed -90 to 90 deg")
-    if b["rates_relative_to"] == "ned" and abs(b["latitude_deg"]) >= 90.0 - 1e-9:
+    if b["rates_relative_to"] == RatesFrame.NED and abs(b["latitude_deg"]) >= 90.0 - 1e-9:
         raise ScenarioError(f"{source}: body.rates_relative_to: ned at body.latitude_deg {b['latitude_deg']:g}: the "
                             "local north-east-down frame is not defined at a pole; allowed: inertial or earth there, "
                             "or a latitude within (-90, 90) deg")

@@ -187,8 +187,13 @@ class SignalResult:
     exception: str = ""
 
     @property
+    def within_bound(self) -> bool:
+        """Our deviation is within the tools' largest deviation from their mean."""
+        return self.ours_pct <= self.bound_pct
+
+    @property
     def ok(self) -> bool:
-        return self.ours_pct <= self.bound_pct or (bool(self.exception) and self.ours_pct <= self.leave_one_out_pct)
+        return self.within_bound or (bool(self.exception) and self.ours_pct <= self.leave_one_out_pct)
 
 
 @dataclass
@@ -258,9 +263,19 @@ def compare_signal(signal: Signal, history: dict[str, np.ndarray], tools: dict[s
                         EXCEPTIONS.get((case, signal.key), ""))
 
 
+def read_tools(files: list[Path]) -> dict[str, dict[str, np.ndarray]]:
+    """The tools' trajectories of one check case: {tool name: :func:`read_reference` of its file}."""
+    return {tool_name(f): read_reference(f) for f in files}
+
+
 def compare_case(case: str, scenario: str, history: dict[str, np.ndarray], files: list[Path]) -> CaseResult:
     """Our history ({column: values}, SI) against the tools' files of one check case."""
-    tools = {tool_name(f): read_reference(f) for f in files}
+    return compare_tools(case, scenario, history, read_tools(files))
+
+
+def compare_tools(case: str, scenario: str, history: dict[str, np.ndarray],
+                  tools: dict[str, dict[str, np.ndarray]]) -> CaseResult:
+    """:func:`compare_case` on trajectories already read (:func:`read_tools`)."""
     results, left_out = [], {}
     for sig in SIGNALS:
         r = compare_signal(sig, history, tools, case)
@@ -282,7 +297,7 @@ def format_case(result: CaseResult) -> str:
              (f"{'signal':<7s}{'unit':<10s}{'tools':>6s}{'range':>13s}{'ours %':>11s}{'tools %':>11s}"
               f"{'leave-1-out %':>15s}  status")]
     for s in result.signals:
-        status = "ok" if s.ours_pct <= s.bound_pct else ("exception (docs/verification.md)" if s.ok else "OUT OF BOUND")
+        status = "ok" if s.within_bound else ("exception (docs/verification.md)" if s.ok else "OUT OF BOUND")
         lines.append(f"{s.signal.key:<7s}{s.signal.unit:<10s}{len(s.tools):>6d}{s.range:>13.6g}"
                      f"{_pct(s.ours_pct):>11s}{_pct(s.bound_pct):>11s}{_pct(s.leave_one_out_pct):>15s}  {status}")
     if result.left_out:
@@ -345,13 +360,13 @@ def markdown_table(results: list[CaseResult], plots: dict[str, str] | None = Non
            f"This page is written by `{command or 'ltv verify --reference tests/data/nesc'}`; `tests/test_nesc.py`",
            "checks the same bound in `make test`.", ""]
     for r in results:
-        status = ("every signal within the tools' spread" if all(s.ours_pct <= s.bound_pct for s in r.signals) else
+        status = ("every signal within the tools' spread" if all(s.within_bound for s in r.signals) else
                   "every signal within the tools' spread but the exceptions below" if r.ok else "SIGNALS OUT OF BOUND")
         out += [f"## {r.scenario} ({r.case}): {status}", "",
                 "| signal | unit | tools | range | ours, % | tools, % | leave-one-out, % |",
                 "|---|---|---|---|---|---|---|"]
         for s in r.signals:
-            mark = "" if s.ours_pct <= s.bound_pct else (" (exception, below)" if s.ok else " **out**")
+            mark = "" if s.within_bound else (" (exception, below)" if s.ok else " **out**")
             out.append(f"| {s.signal.key} | {s.signal.unit} | {len(s.tools)} | {s.range:.6g} "
                        f"| {_pct(s.ours_pct)}{mark} | {_pct(s.bound_pct)} | {_pct(s.leave_one_out_pct)} |")
         if r.left_out:

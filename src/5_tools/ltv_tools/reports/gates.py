@@ -283,10 +283,15 @@ def gate_argument_problems(args: argparse.Namespace, known: Iterable[str] = RUN_
     hold a mapping (:func:`unknown_paths`), a ``--junit`` that names a folder.
     """
     bad = unknown_paths(getattr(args, "assertions", None) or [], known)
-    junit = getattr(args, "junit", None)
+    junit = _junit_problem(getattr(args, "junit", None))
+    return bad + [junit] if junit else bad
+
+
+def _junit_problem(junit: str | None) -> str | None:
+    """Why ``--junit`` cannot be written (it names a folder), or None."""
     if junit and Path(junit).is_dir():
-        bad.append(f"--junit {junit}: a folder; give a file name (e.g. {Path(junit) / 'report.xml'})")
-    return bad
+        return f"--junit {junit}: a folder; give a file name (e.g. {Path(junit) / 'report.xml'})"
+    return None
 
 
 # -- the command-line side ----------------------------------------------------
@@ -392,9 +397,9 @@ def apply_gates(args: argparse.Namespace, values: Mapping[str, Any], suite: str,
         print(f"gates: {len(passed)}/{len(results)} passed" + (f": {shown}" if shown else ""))
     junit = getattr(args, "junit", None)
     if junit:
-        if Path(junit).is_dir():
-            print(f"error: --junit {junit}: a folder; give a file name (e.g. {Path(junit) / 'report.xml'})",
-                  file=sys.stderr)
+        problem = _junit_problem(junit)
+        if problem:  # made a folder since the command's check (gate_argument_problems)
+            print(f"error: {problem}", file=sys.stderr)
             return ExitCode.BAD_INPUT
         path = write_junit(junit, report_suite(results, values, suite))
         print(f"junit report: {path}")

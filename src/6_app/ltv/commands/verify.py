@@ -42,19 +42,17 @@ def cmd_verify(args) -> int:
             raise ScenarioError(f"{path}: body.enabled: false; ltv verify flies generic bodies (body.enabled: true)")
         try:
             case = cfg["body"]["check_case"] or ver.case_of(cfg["name"])
-            files = ver.reference_files(Path(args.reference), case)
-            for f in files:
-                ver.read_reference(f)
+            tools = ver.read_tools(ver.reference_files(Path(args.reference), case))
         except ver.ReferenceError as exc:
             missing.append(f"{path}: {exc}")
             continue
-        cases.append((cfg, case, files))
+        cases.append((cfg, case, tools))
     if missing:
         raise ScenarioError("; ".join(missing))
     stamp = datetime.now(timezone.utc).strftime("%Y%m%dT%H%M%SZ")
     out_root = Path(args.out) if args.out else Path("runs") / f"verify-{stamp}"
     results, plots, diverged = [], {}, []
-    for cfg, case, files in cases:
+    for cfg, case, tools in cases:
         flight = fly_body(body_from_config(cfg), cfg["body"]["duration_s"], cfg["run"]["record_every"])
         run_dir = out_root / cfg["name"]
         write_body_run(run_dir, cfg, flight)
@@ -63,7 +61,7 @@ def cmd_verify(args) -> int:
             diverged.append(cfg["name"])
             continue
         history = {n: flight.column(n) for n in ("t",) + tuple(s.ours for s in ver.SIGNALS)}
-        result = ver.compare_case(case, cfg["name"], history, files)
+        result = ver.compare_tools(case, cfg["name"], history, tools)
         results.append(result)
         print(ver.format_case(result))
         print(f"# flown in {flight.wall_time_s:.2f} s ({flight.status}); run folder {run_dir}\n")
@@ -83,7 +81,7 @@ def cmd_verify(args) -> int:
         if diverged:
             print("diverged (not compared): " + ", ".join(diverged), file=sys.stderr)
         return EXIT_FAILED
-    excepted = [(r.case, s.signal.key) for r in results for s in r.signals if s.ours_pct > s.bound_pct]
+    excepted = [(r.case, s.signal.key) for r in results for s in r.signals if not s.within_bound]
     line = (f"# all {sum(len(r.signals) for r in results)} signals of {len(results)} case(s) within the reference "
             "tools' spread")
     if excepted:
